@@ -1,0 +1,19 @@
+"""Errors a user can act on: printed without a traceback by the CLI, with an exit code."""
+
+from __future__ import annotations
+
+
+class UserError(Exception):
+    """Base for errors reported to the user as one line; `exit_code` is the CLI's exit status."""
+
+    exit_code = 2
+
+
+class BadInput(UserError):
+    """A file or argument is unusable (exit 2)."""
+
+
+class Diverged(UserError):
+    """The simulation left the physical range (non-finite state, runaway speed) (exit 3)."""
+
+    exit_code = 3

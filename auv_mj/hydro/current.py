@@ -1,0 +1,66 @@
+"""Ocean current in NED (m/s): constant, first-order Gauss-Markov, or a Wiener process.
+
+Gauss-Markov (Fossen 2021, sec. 8.3), per axis:  dV = -mu (V - V_mean) dt + sigma dW,
+discretised exactly: V_k+1 = V_mean + e^(-mu dt)(V_k - V_mean) + sigma sqrt((1-e^(-2 mu dt))/(2 mu)) n_k.
+Wiener: dV = sigma dW (unbounded; `limit` clips the magnitude per axis). Seeded: the same seed
+gives the same current, bit for bit. The current's own acceleration (Froude-Krylov and the
+added-mass force of accelerating water) is neglected: the current is taken as slowly varying.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+KINDS = ("none", "constant", "gauss_markov", "wiener")
+
+
+class OceanCurrent:
+    """A current process. `velocity` is the present NED current; `step(dt)` advances it."""
+
+    def __init__(self, kind: str = "constant", mean=(0.0, 0.0, 0.0), sigma=(0.0, 0.0, 0.0),
+                 mu: float = 0.1, limit: float = 2.0, seed: int | None = 0,
+                 rng: np.random.Generator | None = None):
+        if kind not in KINDS:
+            raise ValueError(f"current kind must be one of {KINDS}, got {kind!r}")
+        if mu <= 0:
+            raise ValueError(f"current 'mu' must be positive, got {mu}")
+        self.kind = kind
+        self.mean = np.asarray(mean, dtype=float).reshape(3) if kind != "none" else np.zeros(3)
+        self.sigma = np.broadcast_to(np.asarray(sigma, dtype=float), (3,)).copy()
+        self.mu = float(mu)
+        self.limit = float(limit)
+        self.rng = rng if rng is not None else np.random.default_rng(seed)
+        self.velocity = self.mean.copy()
+        self._dt = None
+
+    @classmethod
+    def coerce(cls, current) -> "OceanCurrent":
+        """None -> no current; a 3-sequence -> constant NED current; an OceanCurrent -> itself."""
+        if current is None:
+            return cls("none")
+        if isinstance(current, OceanCurrent):
+            return current
+        return cls("constant", mean=current)
+
+    def _coeffs(self, dt):
+        if self._dt != dt:
+            self._dt = dt
+            a = math.exp(-self.mu * dt)
+            self._a = a
+            self._gm_scale = self.sigma * math.sqrt((1 - a * a) / (2 * self.mu))
+            self._w_scale = self.sigma * math.sqrt(dt)
+        return self._a
+
+    def step(self, dt: float) -> np.ndarray:
+        if self.kind in ("none", "constant"):
+            return self.velocity
+        a = self._coeffs(dt)
+        n = self.rng.standard_normal(3)
+        if self.kind == "gauss_markov":
+            v = self.mean + a * (self.velocity - self.mean) + self._gm_scale * n
+        else:
+            v = self.velocity + self._w_scale * n
+        self.velocity = np.clip(v, -self.limit, self.limit)
+        return self.velocity

@@ -1,0 +1,27 @@
+"""Restoring forces: weight at the centre of gravity, buoyancy at the centre of buoyancy.
+
+The weight is MuJoCo's own gravity acting at each body's COM (the vehicle's CG when the joints
+are at rest), so the model is built with gravity when this effect is on and without it when off.
+This effect adds the buoyancy B = m g + (B - W), up in NED, at the body origin (the CB): no moment.
+"""
+
+from __future__ import annotations
+
+from .base import Effect, FlowState
+
+
+class Restoring(Effect):
+    name = "restoring"
+    uses_gravity = True
+
+    def __init__(self, params):
+        super().__init__(params)
+        self.buoyancy = params["m"] * params["g"] + params["B_minus_W"]
+
+    def add_wrench(self, s: FlowState, out: list) -> None:
+        R = s.R
+        B = self.buoyancy
+        # NED force (0, 0, -B) in the body frame: R^T (0, 0, -B) = -B * (third row of R)^T
+        out[0] -= B * R[6]
+        out[1] -= B * R[7]
+        out[2] -= B * R[8]

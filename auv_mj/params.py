@@ -1,0 +1,109 @@
+"""The vehicle's parameter table (models/remus100.toml) and its validation.
+
+`load_params(overrides)` returns a read-only mapping name -> float. Every name, unit and source
+lives in the TOML file; this module only reads it and refuses what is unknown or unphysical.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+from .paths import MODELS_DIR
+
+PARAMS_FILE = MODELS_DIR / "remus100.toml"
+
+# Entries that must be strictly positive, and those that must not be negative.
+_POSITIVE = ("m", "L", "D", "Ixx", "Iyy", "Izz", "rho", "thrust_tau", "fin_max", "gimbal_max",
+             "gimbal_rate_max")
+_NON_NEGATIVE = ("g",)
+# Added-mass pairs that must be equal for M_A to be symmetric (potential flow guarantees it).
+_SYMMETRIC_PAIRS = (("Y_rdot", "N_vdot"), ("Z_qdot", "M_wdot"))
+
+
+def table(path: Path = PARAMS_FILE) -> dict[str, dict]:
+    """The full table: name -> {value, unit, source, doc}."""
+    with open(path, "rb") as fh:
+        return tomllib.load(fh)
+
+
+def defaults(path: Path = PARAMS_FILE) -> dict[str, float]:
+    return {name: float(entry["value"]) for name, entry in table(path).items()}
+
+
+def load_params(overrides: Mapping[str, float] | None = None) -> Mapping[str, float]:
+    """Default REMUS table with `overrides` applied by name; raises ValueError naming the culprit."""
+    params = defaults()
+    for name, value in (overrides or {}).items():
+        if name not in params:
+            close = [k for k in params if k.lower() == str(name).lower()]
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(f"unknown vehicle parameter {name!r}{hint}")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+            raise ValueError(f"vehicle parameter {name!r} must be a number, got {value!r}")
+        if not math.isfinite(float(value)):
+            raise ValueError(f"vehicle parameter {name!r} must be finite, got {value!r}")
+        params[name] = float(value)
+    check(params)
+    return MappingProxyType(params)
+
+
+def check(p: Mapping[str, float]) -> None:
+    for name in _POSITIVE:
+        if not p[name] > 0:
+            raise ValueError(f"vehicle parameter {name!r} must be positive, got {p[name]!r}")
+    for name in _NON_NEGATIVE:
+        if p[name] < 0:
+            raise ValueError(f"vehicle parameter {name!r} must not be negative, got {p[name]!r}")
+    for a, b in _SYMMETRIC_PAIRS:
+        if p[a] != p[b]:
+            raise ValueError(f"vehicle parameters {a!r} and {b!r} must be equal (M_A symmetric), "
+                             f"got {p[a]!r} and {p[b]!r}")
+    if p["thrust_min"] > p["thrust_max"]:
+        raise ValueError(f"vehicle parameter 'thrust_min' ({p['thrust_min']}) exceeds 'thrust_max'")
+    MA = added_mass_matrix(p)
+    if np.linalg.eigvalsh(MA).min() < 0:
+        bad = [k for k in ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot") if p[k] > 0]
+        raise ValueError(f"vehicle parameter {(bad or ['Y_rdot'])[0]!r}: the added-mass matrix "
+                         "M_A must be positive semi-definite (diagonal derivatives are negative)")
+    eig = np.linalg.eigvalsh(rigid_body_matrix(p) + MA)
+    if eig.min() <= 0:
+        raise ValueError("vehicle parameters 'm', 'Ixx', 'Iyy', 'Izz', 'zg': M_RB + M_A is not "
+                         f"positive definite (smallest eigenvalue {eig.min():.3g})")
+    # Inertia about the CB must leave room for the CG offset (parallel-axis theorem).
+    r2 = {"Ixx": p["yg"] ** 2 + p["zg"] ** 2, "Iyy": p["xg"] ** 2 + p["zg"] ** 2,
+          "Izz": p["xg"] ** 2 + p["yg"] ** 2}
+    for name, d2 in r2.items():
+        if p[name] <= p["m"] * d2:
+            raise ValueError(f"vehicle parameter {name!r} ({p[name]}) is too small for the mass "
+                             f"{p['m']} kg at the CG offset: inertia about the CG would be negative")
+
+
+def rigid_body_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """M_RB (6, 6) about the body origin (CB), FRD, with CG at (xg, yg, zg)."""
+    m = p["m"]
+    rg = np.array([p["xg"], p["yg"], p["zg"]])
+    S = np.array([[0, -rg[2], rg[1]], [rg[2], 0, -rg[0]], [-rg[1], rg[0], 0]])
+    M = np.zeros((6, 6))
+    M[:3, :3] = m * np.eye(3)
+    M[:3, 3:] = -m * S
+    M[3:, :3] = m * S
+    M[3:, 3:] = np.diag([p["Ixx"], p["Iyy"], p["Izz"]])
+    return M
+
+
+def added_mass_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Fossen's M_A = -[hydrodynamic derivatives] (6, 6), positive semi-definite."""
+    MA = np.zeros((6, 6))
+    for i, name in enumerate(("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot")):
+        MA[i, i] = -p[name]
+    MA[1, 5] = -p["Y_rdot"]
+    MA[5, 1] = -p["N_vdot"]
+    MA[2, 4] = -p["Z_qdot"]
+    MA[4, 2] = -p["M_wdot"]
+    return MA

@@ -1,0 +1,87 @@
+"""The parameter table, its validation, and the model carrying it exactly."""
+
+import mujoco
+import numpy as np
+import pytest
+
+import auv_mj
+from auv_mj.model import build_model
+from auv_mj.params import defaults, load_params, rigid_body_matrix
+from auv_mj.paths import MODEL_XML
+
+
+def totals_about_cb(model):
+    """Mass, CG (FRD) and inertia about the CB (FRD) of the whole vehicle at the reference pose."""
+    data = mujoco.MjData(model)
+    data.qpos[0:7] = [0, 0, 0, 1, 0, 0, 0]
+    mujoco.mj_kinematics(model, data)
+    mass, first, inertia = 0.0, np.zeros(3), np.zeros((3, 3))
+    for b in range(1, model.nbody):
+        mb, c = model.body_mass[b], data.xipos[b]
+        R = data.ximat[b].reshape(3, 3)
+        mass += mb
+        first += mb * c
+        inertia += R @ np.diag(model.body_inertia[b]) @ R.T + mb * (c @ c * np.eye(3) - np.outer(c, c))
+    T = np.diag([1.0, -1.0, -1.0])
+    return mass, T @ (first / mass), T @ inertia @ T
+
+
+@pytest.mark.parametrize("source", ["shipped_xml", "built"])
+def test_assembled_model_totals_the_table(source):
+    p = load_params()
+    model = mujoco.MjModel.from_xml_path(str(MODEL_XML)) if source == "shipped_xml" else build_model(p)
+    mass, cg, inertia = totals_about_cb(model)
+    assert mass == pytest.approx(p["m"], rel=1e-9)
+    np.testing.assert_allclose(cg, [p["xg"], p["yg"], p["zg"]], atol=1e-9)
+    np.testing.assert_allclose(inertia, np.diag([p["Ixx"], p["Iyy"], p["Izz"]]), atol=1e-8)
+
+
+def test_overridden_rigid_body_values_reach_the_model():
+    p = load_params({"m": 35.0, "zg": 0.03, "Iyy": 4.0, "Izz": 4.0})
+    mass, cg, inertia = totals_about_cb(build_model(p))
+    assert mass == pytest.approx(35.0, rel=1e-12)
+    assert cg[2] == pytest.approx(0.03, abs=1e-12)
+    assert inertia[1, 1] == pytest.approx(4.0, abs=1e-10)
+
+
+def test_mujoco_mass_matrix_is_the_fossen_rigid_body_matrix():
+    veh = auv_mj.Vehicle()
+    phys = veh.physics()
+    M = np.zeros((phys.model.nv, phys.model.nv))
+    mujoco.mj_fullM(phys.model, phys.data, M)
+    T6 = np.diag([1, -1, -1, 1, -1, -1.0])
+    np.testing.assert_allclose(T6 @ M[:6, :6] @ T6, rigid_body_matrix(veh.params), atol=1e-9)
+
+
+def test_params_mapping_holds_every_table_entry_and_overrides():
+    veh = auv_mj.Vehicle(params={"B_minus_W": 2.0, "X_uu": -2.0})
+    assert set(veh.params) == set(defaults())
+    assert veh.params["B_minus_W"] == 2.0 and veh.params["X_uu"] == -2.0
+    assert veh.params["m"] == 30.48 and veh.params["Y_vdot"] == -35.5
+    with pytest.raises(TypeError):
+        veh.params["m"] = 1.0          # read-only
+
+
+@pytest.mark.parametrize("override, name", [
+    ({"not_a_param": 1.0}, "not_a_param"),
+    ({"m": 0.0}, "m"),
+    ({"m": -3.0}, "m"),
+    ({"Ixx": -0.1}, "Ixx"),
+    ({"Izz": 0.0}, "Izz"),
+    ({"Y_vdot": 50.0}, "Y_vdot"),                 # M_A no longer positive semi-definite
+    ({"Y_rdot": 2.0}, "Y_rdot"),                  # M_A not symmetric (N_vdot stays 1.93)
+    ({"Ixx": 0.01}, "Ixx"),                       # less than m zg^2: CG inertia negative
+    ({"m": float("nan")}, "m"),
+    ({"X_uu": "big"}, "X_uu"),
+    ({"m": 0.5}, "m"),                            # lighter than the appendages
+])
+def test_bad_parameters_raise_value_error_naming_them(override, name):
+    with pytest.raises(ValueError, match=repr(name)):
+        auv_mj.Vehicle(params=override)
+
+
+def test_unknown_effect_and_added_mass_mode_are_rejected():
+    with pytest.raises(ValueError, match="drag"):
+        auv_mj.Vehicle(effects={"drag": False})
+    with pytest.raises(ValueError, match="lagging"):
+        auv_mj.Vehicle(added_mass="lagging")
