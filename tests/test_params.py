@@ -1,5 +1,7 @@
 """The parameter table, its validation, and the model carrying it exactly."""
 
+import re
+
 import mujoco
 import numpy as np
 import pytest
@@ -85,3 +87,18 @@ def test_unknown_effect_and_added_mass_mode_are_rejected():
         auv_mj.Vehicle(effects={"drag": False})
     with pytest.raises(ValueError, match="lagging"):
         auv_mj.Vehicle(added_mass="lagging")
+
+
+def test_models_readme_lists_the_table():
+    """models/README.md's parameter table agrees with remus100.toml, row by row."""
+    from auv_mj.params import table
+    from auv_mj.paths import MODELS_DIR
+    rows = {}
+    for line in (MODELS_DIR / "README.md").read_text().splitlines():
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
+        if len(cells) == 5 and cells[0].startswith("`"):
+            rows[cells[0].strip("`")] = cells
+    for name, entry in table().items():
+        assert name in rows, name
+        assert float(rows[name][1]) == pytest.approx(entry["value"], rel=1e-5), name
+        assert rows[name][2] == entry["unit"], name
