@@ -24,6 +24,7 @@ from typing import Mapping
 
 import mujoco
 import numpy as np
+from scipy.linalg.lapack import dposv as _dposv
 
 from .frames import euler_to_quat, quat_flip, quat_to_euler
 from .hydro import EFFECTS, AddedMass, FlowState, OceanCurrent
@@ -64,7 +65,11 @@ class VehiclePhysics:
         self.flow = FlowState()
         nv = m.nv
         self._M = np.zeros((nv, nv))
-        self._rhs = np.zeros((nv, 7))
+        self._diag = np.diag_indices(nv)
+        if self.added_mass is not None:     # M_A in MuJoCo's FLU hull axes: T6 M_A T6
+            self._T6 = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
+            self._MA_flu = self._T6[:, None] * self.added_mass.matrix * self._T6[None, :]
+            self._B = np.eye(6)
         self._implicit = self._implicit_diagonal()
         self._nudot_r_prev = np.zeros(6)    # for the (deliberately wrong) lagged mode
         self._hydro = np.zeros(6)           # last applied hydrodynamic wrench, FRD
@@ -169,72 +174,70 @@ class VehiclePhysics:
     def _apply_hydro(self, vc) -> None:
         """Evaluate every effect at the present state and write the wrench into qfrc_applied."""
         d, idx, s = self.data, self.idx, self.flow
-        R = d.xmat[idx.hull]                      # MuJoCo hull -> world, row-major
-        vw, wb = d.qvel[0:3], d.qvel[3:6]
-        # body velocity, MuJoCo FLU, then FRD (negate y, z)
-        vb0 = R[0] * vw[0] + R[3] * vw[1] + R[6] * vw[2]
-        vb1 = R[1] * vw[0] + R[4] * vw[1] + R[7] * vw[2]
-        vb2 = R[2] * vw[0] + R[5] * vw[1] + R[8] * vw[2]
-        s.u, s.v, s.w = float(vb0), float(-vb1), float(-vb2)
-        s.p, s.q, s.r = float(wb[0]), float(-wb[1]), float(-wb[2])
+        # plain floats: this runs every step, and numpy scalar access costs more than the math
+        R = d.xmat[idx.hull].tolist()             # MuJoCo hull -> world, row-major
+        vx, vy, vz, wx, wy, wz = d.qvel[0:6].tolist()
+        # body velocity, MuJoCo FLU (R^T v), then FRD (negate y, z)
+        s.u = R[0] * vx + R[3] * vy + R[6] * vz
+        s.v = -(R[1] * vx + R[4] * vy + R[7] * vz)
+        s.w = -(R[2] * vx + R[5] * vy + R[8] * vz)
+        s.p, s.q, s.r = wx, -wy, -wz
         # body FRD -> NED rotation: T R T
-        Rn = (float(R[0]), float(-R[1]), float(-R[2]), float(-R[3]), float(R[4]), float(R[5]),
-              float(-R[6]), float(R[7]), float(R[8]))
+        Rn = (R[0], -R[1], -R[2], -R[3], R[4], R[5], -R[6], R[7], R[8])
         s.R = Rn
-        cx, cy, cz = float(vc[0]), float(vc[1]), float(vc[2])
+        cx, cy, cz = vc.tolist()
         s.ur = s.u - (Rn[0] * cx + Rn[3] * cy + Rn[6] * cz)
         s.vr = s.v - (Rn[1] * cx + Rn[4] * cy + Rn[7] * cz)
         s.wr = s.w - (Rn[2] * cx + Rn[5] * cy + Rn[8] * cz)
         qp = d.qpos
-        s.delta_r = 0.5 * float(qp[idx.fin_qpos[0]] + qp[idx.fin_qpos[1]])
-        s.delta_s = 0.5 * float(qp[idx.fin_qpos[2]] + qp[idx.fin_qpos[3]])
-        s.t = float(d.time)
+        f = idx.fin_qpos
+        s.delta_r = 0.5 * (qp[f[0]] + qp[f[1]]).item()
+        s.delta_s = 0.5 * (qp[f[2]] + qp[f[3]]).item()
+        s.t = d.time
 
-        out = [0.0] * 6
+        bw = self.body_wrench
+        out = list(bw)
         for effect in self.effects:
             effect.add_wrench(s, out)
         am = self.added_mass
         if am is not None:
             am.add_wrench(s, out)
             tau_in = self._inertial(out) if am.mode == "exact" else -(am.matrix @ self._nudot_r_prev)
-            for i in range(6):
-                out[i] += tau_in[i]
+            out = [a + b for a, b in zip(out, tau_in.tolist())]
         self._hydro[:] = out
-        bw = self.body_wrench
-        F = (out[0] + bw[0], -(out[1] + bw[1]), -(out[2] + bw[2]))   # FLU
+        self._hydro -= bw
+        F0, F1, F2 = out[0], -out[1], -out[2]        # FLU
         qf = d.qfrc_applied
-        qf[0] = R[0] * F[0] + R[1] * F[1] + R[2] * F[2]
-        qf[1] = R[3] * F[0] + R[4] * F[1] + R[5] * F[2]
-        qf[2] = R[6] * F[0] + R[7] * F[1] + R[8] * F[2]
-        qf[3] = out[3] + bw[3]
-        qf[4] = -(out[4] + bw[4])
-        qf[5] = -(out[5] + bw[5])
+        qf[0:6] = (R[0] * F0 + R[1] * F1 + R[2] * F2,
+                   R[3] * F0 + R[4] * F1 + R[5] * F2,
+                   R[6] * F0 + R[7] * F1 + R[8] * F2,
+                   out[3], -out[4], -out[5])
 
     def _inertial(self, wrench) -> np.ndarray:
-        """The added-mass inertial wrench -M_A nu_r_dot for this step (module docstring)."""
+        """The added-mass inertial wrench -M_A nu_r_dot for this step (module docstring).
+
+        Solves (M_eff + J^T M_A J) qacc = f - J^T M_A c by Cholesky. With B = blockdiag(R, I)
+        and M_A' = T6 M_A T6 (M_A in MuJoCo's FLU hull axes), J = T6 B^T on the free joint's
+        dofs, so J^T M_A J = B M_A' B^T: two 6x6 products a step."""
         m, d, s = self.model, self.data, self.flow
-        MA = self.added_mass.matrix
         mujoco.mj_fwdActuation(m, d)
-        R = d.xmat[self.idx.hull].reshape(3, 3)
-        JT = np.zeros((m.nv, 6))
-        JT[0:3, 0:3] = R @ _T
-        JT[3:6, 3:6] = _T
-        w = np.asarray(wrench) + np.asarray(self.body_wrench)
-        rhs = self._rhs
-        rhs[:, 0] = d.qfrc_passive + d.qfrc_actuator - d.qfrc_bias + JT @ w
-        rhs[:, 1:] = JT
-        mujoco.mj_fullM(m, d, self._M)
-        self._M[np.diag_indices(m.nv)] += self._implicit
-        X = np.linalg.solve(self._M, rhs)
-        Ja0 = JT.T @ X[:, 0]
-        G = JT.T @ X[:, 1:]
-        c = np.array([-(s.q * s.wr - s.r * s.vr), -(s.r * s.ur - s.p * s.wr),
-                      -(s.p * s.vr - s.q * s.ur), 0.0, 0.0, 0.0])
-        GM = G @ MA
-        acc = np.linalg.solve(np.eye(6) + GM, Ja0 - GM @ c)   # J qacc
-        nudot_r = acc + c
+        B = self._B
+        B[0:3, 0:3] = self.data.xmat[self.idx.hull].reshape(3, 3)
+        A = self._M
+        mujoco.mj_fullM(m, d, A)
+        A[self._diag] += self._implicit
+        A[0:6, 0:6] += B @ self._MA_flu @ B.T
+        # c = [-w x v_r; 0] (FRD); -J^T M_A c and the other wrenches as generalised forces
+        p, q, r, ur, vr, wr = s.p, s.q, s.r, s.ur, s.vr, s.wr
+        c = np.array((r * vr - q * wr, p * wr - r * ur, q * ur - p * vr, 0.0, 0.0, 0.0))
+        rhs = d.qfrc_passive + d.qfrc_actuator - d.qfrc_bias
+        rhs[0:6] += B @ (self._T6 * (np.array(wrench) - self.added_mass.matrix @ c))
+        _, qacc, info = _dposv(A, rhs, lower=0, overwrite_a=1, overwrite_b=1)
+        if info != 0:
+            raise FloatingPointError(f"mass matrix with added mass not positive definite (dposv info {info})")
+        nudot_r = self._T6 * (B.T @ qacc[0:6]) + c
         self._nudot_r_prev = nudot_r
-        return -(MA @ nudot_r)
+        return -(self.added_mass.matrix @ nudot_r)
 
     # --- state at the marine interface ------------------------------------------------------
     @property

@@ -34,6 +34,7 @@ class OceanCurrent:
         self.rng = rng if rng is not None else np.random.default_rng(seed)
         self.velocity = self.mean.copy()
         self._dt = None
+        self._normals = []          # pre-drawn N(0, 1) triples, consumed in order (same stream)
 
     @classmethod
     def coerce(cls, current) -> "OceanCurrent":
@@ -57,7 +58,9 @@ class OceanCurrent:
         if self.kind in ("none", "constant"):
             return self.velocity
         a = self._coeffs(dt)
-        n = self.rng.standard_normal(3)
+        if not self._normals:       # one generator call per 1024 steps, not per step
+            self._normals = list(self.rng.standard_normal((1024, 3)))[::-1]
+        n = self._normals.pop()
         if self.kind == "gauss_markov":
             v = self.mean + a * (self.velocity - self.mean) + self._gm_scale * n
         else:
