@@ -1,4 +1,4 @@
-"""`auv-mj` command line: one subcommand per module in auv_mj/commands/.
+"""auv-mj: run AUV scenarios headless, reproduce the paper, compare and replay runs.
 
 Exit codes: 0 success, 1 a check failed (e.g. replay deviation), 2 bad input (file, key and
 reason are printed), 3 the simulation diverged (partial outputs are kept).
@@ -14,7 +14,7 @@ from .errors import UserError
 from .schema import ConfigError
 
 # name -> module under auv_mj.commands exposing add_parser(subparsers) and run(args) -> int
-COMMANDS = ("paper",)
+COMMANDS = ("run", "list", "compare", "paper")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -7,6 +7,7 @@ default; unknown keys and wrong types are rejected with the file, the dotted key
 from __future__ import annotations
 
 import copy
+import json
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -206,6 +207,6 @@ def describe(spec: Section, prefix: str = "") -> list[tuple[str, str, str, str, 
         if isinstance(f, Section):
             rows.extend(describe(f, key + "."))
         else:
-            default = "required" if f.default is REQUIRED else repr(f.default)
+            default = "required" if f.default is REQUIRED else json.dumps(f.default)
             rows.append((key, f.kind, f.unit, default, f.doc))
     return rows

@@ -1,0 +1,59 @@
+"""`auv-mj compare DIR1 DIR2 ...`: the metrics of several runs side by side; writes compare.md."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..errors import BadInput
+
+ROWS = ("settled", "settling_time_s", "rms_position_error_m", "max_position_error_m",
+        "thrust_impulse_Ns", "thrust_energy", "thruster_on_time_s", "duty_cycle", "mean_P",
+        "saturation_fraction", "peak_thrust_N", "realtime_factor")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("compare", help="compare the metrics of runs", description=__doc__)
+    p.add_argument("runs", nargs="+", type=Path, help="output folders of auv-mj run")
+    p.add_argument("--out", type=Path, default=Path("compare.md"), help="markdown table to write")
+    p.set_defaults(func=run)
+
+
+def table(runs: list[Path]) -> str:
+    cols = []
+    for d in runs:
+        mfile, sfile = d / "metrics.json", d / "scenario.toml"
+        if not mfile.is_file():
+            raise BadInput(f"{d}: no metrics.json (is it an auv-mj run folder?)")
+        try:
+            metrics = json.loads(mfile.read_text())
+        except json.JSONDecodeError as exc:
+            raise BadInput(f"{mfile}: not valid JSON ({exc})") from None
+        label = d.name
+        if sfile.is_file():
+            import tomllib
+            sc = tomllib.loads(sfile.read_text())
+            label = f"{d.name} ({sc.get('controller', {}).get('kind', '?')}, seed {sc.get('seed', '?')})"
+        cols.append((label, metrics))
+    lines = ["| metric | " + " | ".join(c[0] for c in cols) + " |",
+             "| --- |" + " --- |" * len(cols)]
+    for key in ROWS:
+        lines.append(f"| {key} | " + " | ".join(_cell(m.get(key)) for _, m in cols) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _cell(v) -> str:
+    if v is None:
+        return "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def run(args) -> int:
+    text = table(args.runs)
+    print(text, end="")
+    args.out.write_text(text)
+    return 0

@@ -1,0 +1,193 @@
+"""The paper's method on the vehicle (NOTES.md, "From the example to the vehicle").
+
+Per earth axis (x, y, z; NED) the plant of eq. (5) is l1 = position error, l2 = its rate (not
+measured), u = commanded acceleration. Each control period:
+
+1. one high-gain observer per axis (eq. 12) updates (l1^, l2^) from the measured position error
+   and the acceleration the thruster actually applied over the last period (so saturation and
+   gating do not wind the estimate up);
+2. the control law gives u per axis: backstepping (eq. 26/32), gated by the probability gain
+   (eqs. 29-31; one Bernoulli xi for the one thruster), or the PID baseline;
+3. the acceleration becomes an earth-frame force through the nominal inertia including added
+   mass, M_e = R diag(m - X_udot, m - Y_vdot, m - Z_wdot) R^T, plus the feed-forward of the
+   known net buoyancy;
+4. the force is allocated to thrust, gimbal and fins (allocation.py).
+
+With K0 = 0 and xi = 0 the thruster is off: thrust exactly 0. The fins stay active (they cost
+next to no energy and are not the actuator the paper gates).
+The autopilot sees only sensor readings (sensors.py): it never touches the true state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .allocation import ActuatorCommand, AllocationGains, VectoredThrustAllocation
+from .backstepping import Backstepping
+from .observer import HighGainObserver
+from .pid import PID
+from .probability_gain import ConstantP, PiecewiseLinearP, ProbabilityGain, RandomUniformP
+from .synthesis import synthesise
+
+KINDS = ("probability_gain", "backstepping", "pid")
+
+
+def _f(default, doc: str, unit: str = "", factory=None, **schema):
+    """A dataclass field with its scenario documentation (read by the scenario schema; `schema`
+    adds keys such as kind, length, min, max, choices)."""
+    meta = {"doc": doc, "unit": unit, **schema}
+    if factory is not None:
+        return field(default_factory=factory, metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass
+class AutopilotConfig:
+    kind: str = _f("probability_gain", "control law: probability_gain, backstepping (xi = 1) "
+                   "or pid")
+    rate: float = _f(20.0, "control rate (control period 1/rate)", "Hz")
+    H: float = _f(0.12, "high-gain parameter of observer and law (eq. 12, 26)", "1")
+    K1: float = _f(10.0, "observer shape: poles H * roots(s^2 + K1 s + K2)", "1")
+    K2: float = _f(25.0, "observer shape: poles H * roots(s^2 + K1 s + K2)", "1")
+    Cf: float = _f(0.1, "growth bound of f for the synthesis of b1, b2 (eq. 11)", "1")
+    Cg: float = _f(0.1, "growth bound of g for the synthesis of b1, b2 (eq. 11)", "1")
+    beta: float = _f(1.0, "1: eq. 26; >= 2: inverse-optimal law of eq. 32", "1")
+    K0: float = _f(0.0, "probability gain u = (K0 + xi Ku) u_bs: constant part", "1")
+    Ku: float = _f(1.0, "probability gain u = (K0 + xi Ku) u_bs: gated part", "1")
+    P: float = _f(0.7, "Prob{xi = 1} (constant; used unless P_schedule or P_range is set)", "1")
+    P_schedule: list = _f(None, "[[t, P], ...]: P(t) piecewise linear (empty: constant P)",
+                          "s, 1", factory=list, kind="rows", length=2)
+    P_range: list = _f(None, "[P1, P2]: P drawn uniformly per control period (empty: constant P)",
+                       "1", factory=list)
+    pid_kp: float = _f(0.4, "PID proportional gain (acceleration per m of error)", "1/s^2")
+    pid_ki: float = _f(0.01, "PID integral gain", "1/s^3")
+    pid_kd: float = _f(1.2, "PID derivative gain (on the filtered measurement)", "1/s")
+    accel_max: float = _f(0.5, "limit of the commanded acceleration per earth axis", "m/s^2")
+    allocation: AllocationGains = _f(None, "thrust/gimbal/fin allocation ([controller.allocation])",
+                                     factory=AllocationGains)
+
+
+@dataclass
+class ControlOutput:
+    command: ActuatorCommand
+    xi: float
+    P: float
+    estimate: np.ndarray               # (6,) x^, y^, z^, vx^, vy^, vz^ (NED)
+    accel_cmd: np.ndarray              # (3,) m/s^2
+    saturated: bool
+
+
+def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
+    """Body (FRD) -> NED rotation of ZYX Euler angles."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return np.array([[cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * st * cf],
+                     [sp * ct, cp * cf + sp * st * sf, -cp * sf + sp * st * cf],
+                     [-st, ct * sf, ct * cf]])
+
+
+class Autopilot:
+    def __init__(self, params, config: AutopilotConfig, reference, rng: np.random.Generator):
+        if config.kind not in KINDS:
+            raise ValueError(f"controller kind must be one of {KINDS}, got {config.kind!r}")
+        c = self.config = config
+        self.p = params
+        self.reference = reference
+        self.period = 1.0 / c.rate
+        self.gains = synthesise(c.Cf, c.Cg, c.K1, c.K2, c.H)
+        self.observer = HighGainObserver(c.H, c.K1, c.K2, l1_hat=np.zeros(3), l2_hat=np.zeros(3))
+        self.law = Backstepping(c.H, self.gains.b1, self.gains.b2, c.beta)
+        self.gate = None
+        if c.kind == "probability_gain":
+            if c.P_schedule:
+                sched = PiecewiseLinearP(*zip(*c.P_schedule))
+            elif c.P_range:
+                sched = RandomUniformP(*c.P_range)
+            else:
+                sched = ConstantP(c.P)
+            self.gate = ProbabilityGain(c.K0, c.Ku, sched, self.period, rng, xi_shape=())
+        self.pid = PID(c.pid_kp, c.pid_ki, c.pid_kd, u_max=c.accel_max, derivative_tau=0.5)
+        self.alloc = VectoredThrustAllocation(params, c.allocation)
+        self.M_body = np.diag([params["m"] - params["X_udot"], params["m"] - params["Y_vdot"],
+                               params["m"] - params["Z_wdot"]])
+        self.net_buoyancy = params["B_minus_W"]
+        self._ff = np.array([0.0, 0.0, self.net_buoyancy])
+        # the thruster's own limits, mirrored to predict what it will apply (for the observer)
+        self._thrust_decay = math.exp(-self.period / params["thrust_tau"])
+        self._thrust_mean = params["thrust_tau"] / self.period * (1.0 - self._thrust_decay)
+        self._slew = params["gimbal_rate_max"] * self.period
+        self.thrust_state = 0.0           # predicted thrust (after the lag) at the period's start
+        self.gimbal_state = [0.0, 0.0]    # predicted gimbal servo set-points (after slew limit)
+        self.u_applied = np.zeros(3)      # acceleration applied over the last period (error coords)
+        self.n_steps = 0                  # control periods run
+        self.n_saturated = 0              # ... of which saturated
+        self._started = False
+
+    def step(self, t: float, readings: dict) -> ControlOutput | None:
+        """One control period at time t. Returns None until every sensor has reported once."""
+        pos_xy, depth = readings["position"], readings["depth"]
+        att, rate = readings["attitude"], readings["angular_rate"]
+        if pos_xy is None or depth is None or att is None or rate is None:
+            return None
+        c, dt, p = self.config, self.period, self.p
+        p_ref, v_ref, a_ref = self.reference(t)
+        y = np.array([pos_xy[0], pos_xy[1], depth[0]]) - p_ref
+        if not self._started:          # start the observer on the first reading, at rest
+            self.observer.reset(y, -v_ref)
+            self._started = True
+            l1h, l2h = self.observer.l1_hat, self.observer.l2_hat
+        else:
+            l1h, l2h = self.observer.step(y, self.u_applied, dt)
+        xi, P = 1.0, 1.0
+        if c.kind == "pid":
+            u_free = self.pid.step(y, dt)
+        else:
+            u_free = self.law.control(l1h, l2h)
+            if self.gate is not None:
+                u_free = self.gate.step(t, u_free)
+                xi, P = float(self.gate.xi), float(self.gate.P)
+        u = np.clip(u_free, -c.accel_max, c.accel_max)
+        clipped = bool(np.any(u != u_free))
+        a_cmd = u + a_ref
+        R = rotation(*att)
+        M_e = R @ self.M_body @ R.T
+        F_ned = M_e @ a_cmd + self._ff
+        v_hat = l2h + v_ref
+        u_hat = float(R[:, 0] @ v_hat)                     # estimated surge speed over ground
+        cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt)
+        thruster_on = not (self.gate is not None and xi == 0.0 and c.K0 == 0.0)
+        if not thruster_on:
+            cmd.thrust = 0.0
+        self.alloc.applied(cmd.thrust, dt)
+        # What the thruster will apply over this period (thrust lag, gimbal slew, limits), as an
+        # acceleration in error coordinates: the observer's input u (eq. 12). Feeding the applied
+        # rather than the wanted acceleration keeps saturation and gating from winding it up.
+        T_cmd = min(p["thrust_max"], max(p["thrust_min"], cmd.thrust))
+        T_mean = T_cmd + (self.thrust_state - T_cmd) * self._thrust_mean
+        self.thrust_state = T_cmd + (self.thrust_state - T_cmd) * self._thrust_decay
+        gs = self.gimbal_state
+        for i, target in enumerate((cmd.gimbal_yaw, cmd.gimbal_pitch)):
+            gs[i] += min(self._slew, max(-self._slew, target - gs[i]))
+        a_, b_ = gs
+        cb = math.cos(b_)
+        F_thr = R @ np.array([T_mean * math.cos(a_) * cb, T_mean * math.sin(a_) * cb,
+                              -T_mean * math.sin(b_)]) - self._ff
+        self.u_applied = np.linalg.solve(M_e, F_thr) - a_ref
+        if c.kind == "pid":
+            # anti-windup beyond the PID's own output clamp: where the thruster delivered less
+            # than half the commanded acceleration on an axis and the error keeps pushing the
+            # same way, this period's integration is taken back
+            e = -y
+            short = ((np.abs(self.u_applied) < 0.5 * np.abs(u)) & (np.sign(e) == np.sign(u))
+                     & (np.abs(u_free) < c.accel_max))   # (clamped axes: PID did not integrate)
+            self.pid.integral = np.where(short, self.pid.integral - e * dt, self.pid.integral)
+        saturated = bool(clipped or (thruster_on and (
+            T_cmd >= p["thrust_max"] - 1e-9 or (T_cmd <= p["thrust_min"] + 1e-9 and T_cmd < 0))))
+        self.n_steps += 1
+        self.n_saturated += saturated
+        est = np.concatenate([l1h + p_ref, v_hat])
+        return ControlOutput(cmd, xi, P, est, a_cmd, saturated)

@@ -1,0 +1,35 @@
+"""Write a run's outputs: scenario.toml, trajectory.csv, metrics.json, recording.rrd, figures/.
+
+Written in that order, the cheap and most useful first, so that a run that fails late (or a
+diverged run) still leaves its numbers behind.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import tomli_w
+
+from . import figures, recording
+from .runner import COLUMNS, RunResult
+
+
+def write(out: str | Path, result: RunResult) -> dict[str, Path]:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    paths["scenario"] = out / "scenario.toml"
+    paths["scenario"].write_text(tomli_w.dumps(recording._tomlable(result.scenario)))
+    paths["trajectory"] = out / "trajectory.csv"
+    np.savetxt(paths["trajectory"], result.log, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.10g")
+    paths["metrics"] = out / "metrics.json"
+    paths["metrics"].write_text(json.dumps(result.metrics, indent=2) + "\n")
+    if result.scenario["output"]["recording"]:
+        paths["recording"] = out / "recording.rrd"
+        recording.write(paths["recording"], result)
+    if result.scenario["output"]["figures"]:
+        paths["figures"] = out / "figures"
+        figures.write(paths["figures"], result)
+    return paths

@@ -1,0 +1,133 @@
+"""Headless rerun recordings (.rrd) of a run: self-contained and quick to write.
+
+The whole run is sent as columns (`send_columns`), never per step: logging costs a few
+milliseconds per run, not ~100 us per step. World entities use NED (rerun's FRD view
+coordinates: x forward/north, y right/east, z down); the hull pose is the body->NED quaternion.
+
+Static entities make a recording self-contained (replay needs nothing else):
+    meta/scenario     the fully resolved scenario, TOML
+    meta/model        the MJCF text of models/torpedo.xml
+    meta/params       the parameter table in force, TOML
+    meta/versions     auv_mj, MuJoCo, rerun and numpy versions, and the seed, JSON
+Time series live under plots/... on the `sim_time` timeline, one row per logged step.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from .paths import MODEL_XML
+
+TIMELINE = "sim_time"
+HULL_HALF = (0.665, 0.0955, 0.0955)         # m: L/2, D/2, D/2
+SERIES = {                                   # entity -> trajectory column
+    "plots/error/x": "err_x", "plots/error/y": "err_y", "plots/error/z": "err_z",
+    "plots/error/norm": "err_norm",
+    "plots/estimate/x_true": "x", "plots/estimate/x_hat": "x_hat",
+    "plots/estimate/y_true": "y", "plots/estimate/y_hat": "y_hat",
+    "plots/estimate/z_true": "z", "plots/estimate/z_hat": "z_hat",
+    "plots/velocity/vx_hat": "vx_hat", "plots/velocity/vy_hat": "vy_hat", "plots/velocity/vz_hat": "vz_hat",
+    "plots/thrust/actual": "thrust", "plots/thrust/command": "thrust_cmd",
+    "plots/gimbal/yaw": "gimbal_yaw", "plots/gimbal/pitch": "gimbal_pitch",
+    "plots/fins/rudder_upper": "rudder_upper", "plots/fins/rudder_lower": "rudder_lower",
+    "plots/fins/plane_port": "plane_port", "plots/fins/plane_starboard": "plane_starboard",
+    "plots/gate/xi": "xi", "plots/gate/P": "P",
+    "plots/attitude/phi": "phi", "plots/attitude/theta": "theta", "plots/attitude/psi": "psi",
+    "plots/current/cx": "cx", "plots/current/cy": "cy", "plots/current/cz": "cz",
+}
+
+
+def blueprint() -> rrb.Blueprint:
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="vehicle (NED)", origin="world"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(name="position error (m)", origin="plots/error"),
+                rrb.TimeSeriesView(name="estimate vs truth (m)", origin="plots/estimate"),
+                rrb.TimeSeriesView(name="thrust (N)", origin="plots/thrust"),
+                rrb.TimeSeriesView(name="gimbal (rad)", origin="plots/gimbal"),
+                rrb.TimeSeriesView(name="fins (rad)", origin="plots/fins"),
+                rrb.TimeSeriesView(name="probability gain xi, P", origin="plots/gate"),
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+def columns_of(log: np.ndarray) -> dict[str, np.ndarray]:
+    from .runner import COL
+    cols = {name: log[:, i] for name, i in COL.items()}
+    for ax in "xyz":
+        cols[f"err_{ax}"] = cols[ax] - cols[f"{ax}_ref"]
+    cols["err_norm"] = np.sqrt(cols["err_x"] ** 2 + cols["err_y"] ** 2 + cols["err_z"] ** 2)
+    return cols
+
+
+def write(path: str | Path, result, quat: np.ndarray | None = None, extra_series: dict | None = None,
+          prefix: str = "") -> None:
+    """Write `result` (a runner.RunResult) to `path` as an .rrd file."""
+    import mujoco
+    import tomli_w
+
+    from . import __version__
+    from .frames import euler_to_quat
+
+    log = result.log
+    cols = columns_of(log)
+    t = cols["t"]
+    rec = rr.RecordingStream("auv_mj", recording_id=f"{result.scenario['name']}-{result.scenario['seed']}")
+    rec.save(str(path), default_blueprint=blueprint())
+    time_col = [rr.TimeColumn(TIMELINE, duration=t)]
+
+    rec.log("world", rr.ViewCoordinates.FRD, static=True)
+    rec.log("meta/scenario", rr.TextDocument(tomli_w.dumps(_tomlable(result.scenario))), static=True)
+    rec.log("meta/model", rr.TextDocument(Path(MODEL_XML).read_text()), static=True)
+    rec.log("meta/params", rr.TextDocument(tomli_w.dumps(dict(result.params))), static=True)
+    rec.log("meta/versions", rr.TextDocument(json.dumps({
+        "auv_mj": __version__, "mujoco": mujoco.__version__, "rerun": rr.__version__,
+        "numpy": np.__version__, "seed": result.scenario["seed"], "format": 1,
+    })), static=True)
+    rec.log("world/vehicle/hull", rr.Ellipsoids3D(half_sizes=[HULL_HALF], colors=[(230, 190, 30)],
+                                                   fill_mode="solid"), static=True)
+    if len(t) == 0:
+        return
+    if quat is None:
+        quat = np.array([euler_to_quat(*e) for e in zip(cols["phi"], cols["theta"], cols["psi"])])
+    pos = np.stack([cols["x"], cols["y"], cols["z"]], axis=1)
+    rec.send_columns("world/vehicle", indexes=time_col, columns=rr.Transform3D.columns(
+        translation=pos, quaternion=quat[:, [1, 2, 3, 0]]))          # rerun: x, y, z, w
+    # thrust arrow at the propeller, body frame: force direction, 2 cm per newton
+    a, b, T = cols["gimbal_yaw"], cols["gimbal_pitch"], cols["thrust"]
+    d = np.stack([np.cos(a) * np.cos(b), np.sin(a) * np.cos(b), -np.sin(b)], axis=1)
+    origins = np.tile([-0.72, 0.0, 0.0], (len(t), 1))
+    rec.send_columns("world/vehicle/thrust", indexes=time_col, columns=rr.Arrows3D.columns(
+        vectors=0.02 * T[:, None] * d, origins=origins))
+    ref = np.stack([cols["x_ref"], cols["y_ref"], cols["z_ref"]], axis=1)
+    rec.send_columns("world/setpoint", indexes=time_col, columns=rr.Points3D.columns(positions=ref, radii=np.full(len(t), 0.08)))
+    cur = np.stack([cols["cx"], cols["cy"], cols["cz"]], axis=1)
+    rec.send_columns("world/current", indexes=time_col, columns=rr.Arrows3D.columns(
+        vectors=5.0 * cur, origins=pos))
+    est = np.stack([cols["x_hat"], cols["y_hat"], cols["z_hat"]], axis=1)
+    if np.isfinite(est).any():
+        rec.send_columns("world/estimate", indexes=time_col, columns=rr.Points3D.columns(positions=est, radii=np.full(len(t), 0.05)))
+    rec.log("world/path", rr.LineStrips3D([pos], colors=[(80, 160, 255)]), static=True)
+    for entity, name in SERIES.items():
+        values = cols[name]
+        if np.isfinite(values).any():
+            rec.send_columns(prefix + entity, indexes=time_col, columns=rr.Scalars.columns(scalars=values))
+    for entity, values in (extra_series or {}).items():
+        rec.send_columns(entity, indexes=time_col, columns=rr.Scalars.columns(scalars=values))
+    rec.flush()
+
+
+def _tomlable(obj):
+    """Drop None values (TOML has no null) recursively."""
+    if isinstance(obj, dict):
+        return {k: _tomlable(v) for k, v in obj.items() if v is not None}
+    return obj

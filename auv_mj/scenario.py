@@ -1,0 +1,184 @@
+"""Vehicle scenario files (TOML): the schema, loading with full validation, and overrides.
+
+Every key is declared here (or, for [controller] and [controller.allocation], by the fields of
+`AutopilotConfig` and `AllocationGains`, so the controller and its file format cannot drift
+apart). Unknown keys, wrong types and out-of-range values raise `ConfigError(file, key, reason)`.
+scenarios/README.md documents every key; `auv-mj list` lists the shipped files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from .control.allocation import AllocationGains
+from .control.autopilot import AutopilotConfig
+from .hydro.current import KINDS as CURRENT_KINDS
+from .params import load_params
+from .paths import SCENARIOS_DIR
+from .schema import ConfigError, Field, Section, apply_overrides, load_toml, validate
+
+CONTROLLER_KINDS = ("probability_gain", "backstepping", "pid", "none")
+
+
+def _from_dataclass(cls, extra: dict | None = None) -> Section:
+    """A schema section from a config dataclass: each field's default gives its kind."""
+    fields = {}
+    for f in dataclasses.fields(cls):
+        if dataclasses.is_dataclass(f.default_factory() if f.default_factory is not dataclasses.MISSING else None):
+            continue                   # nested dataclasses are their own sections
+        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        md = f.metadata
+        kind = md.get("kind") or {bool: "bool", int: "int", float: "float", str: "str",
+                                  list: "floats"}[type(default)]
+        fields[f.name] = Field(kind, default, doc=md.get("doc", ""), unit=md.get("unit", ""),
+                               min=md.get("min"), max=md.get("max"), choices=md.get("choices"),
+                               length=md.get("length"))
+    fields.update(extra or {})
+    return Section(fields)
+
+
+def _sensor(rate, noise, n, doc, unit) -> Section:
+    return Section({
+        "rate": Field("float", rate, f"{doc}: sample rate", "Hz", min=1e-3),
+        "noise": Field("float", noise, "white-noise standard deviation", unit, min=0.0),
+        "bias": Field("floats", [0.0] * n, "constant bias per component", unit, length=n),
+        "dropout": Field("float", 0.0, "probability that a sample is lost (the last one is kept)", "", min=0.0, max=1.0),
+    })
+
+
+SPEC = Section({
+    "name": Field("str", "", "scenario name (default: the file name)"),
+    "description": Field("str", "", "one line on what the scenario shows"),
+    "seed": Field("int", 1, "seed of every random stream (current, sensors, probability gain)", min=0),
+    "duration": Field("float", 120.0, "simulated time", "s", min=1e-3, max=1e6),
+    "dt": Field("float", 0.002, "physics time step", "s", min=1e-5, max=0.05),
+    "vehicle": Section({
+        "params": Field("table", {}, "overrides of models/remus100.toml by name (e.g. thrust_min = -15.0)"),
+        "added_mass": Field("str", "exact", "added-mass integration", choices=("exact", "lagged")),
+        "effects": Section({
+            name: Field("bool", True, f"apply the {name.replace('_', ' ')} plugin")
+            for name in ("added_mass", "damping", "lift", "restoring")
+        }),
+    }),
+    "initial": Section({
+        "eta": Field("floats", [0.0, 0.0, 10.0, 0.0, 0.0, 0.0],
+                     "x, y, z (NED, m), phi, theta, psi (rad)", "m, rad", length=6),
+        "nu": Field("floats", [0.0] * 6, "u, v, w (m/s), p, q, r (rad/s), body FRD", "m/s, rad/s", length=6),
+    }),
+    "current": Section({
+        "kind": Field("str", "none", "ocean current model", choices=CURRENT_KINDS),
+        "mean": Field("floats", [0.0, 0.0, 0.0], "mean (or constant) NED water velocity", "m/s", length=3),
+        "sigma": Field("floats", [0.0, 0.0, 0.0], "noise intensity per NED axis", "m/s/sqrt(s)", length=3, min=0.0),
+        "mu": Field("float", 0.05, "Gauss-Markov inverse time constant", "1/s", min=1e-6),
+        "limit": Field("float", 2.0, "clip of each NED component", "m/s", min=0.0),
+    }),
+    "sensors": Section({
+        "position": _sensor(5.0, 0.05, 2, "x, y position fix", "m"),
+        "depth": _sensor(10.0, 0.02, 1, "depth", "m"),
+        "attitude": _sensor(50.0, 0.002, 3, "attitude (phi, theta, psi)", "rad"),
+        "angular_rate": _sensor(50.0, 0.001, 3, "angular rate (p, q, r)", "rad/s"),
+    }),
+    "controller": _from_dataclass(AutopilotConfig, {
+        "kind": Field("str", "probability_gain", "which controller drives the thruster ('none': open loop)",
+                      choices=CONTROLLER_KINDS),
+        "allocation": _from_dataclass(AllocationGains),
+    }),
+    "reference": Section({
+        "points": Field("rows", [[0.0, 0.0, 10.0]], "set-point, or polyline of [x, y, z] NED points", "m",
+                        length=3, min_length=1),
+        "speed": Field("float", 0.0, "speed of the reference along the polyline (0: hold the last point)", "m/s", min=0.0),
+    }),
+    "open_loop": Section({
+        "body_wrench": Field("floats", [0.0] * 6, "constant body wrench X, Y, Z, K, M, N (FRD, about the CB), with controller.kind = 'none'", "N, N m", length=6),
+        "thrust": Field("float", 0.0, "constant thrust command", "N"),
+        "gimbal": Field("floats", [0.0, 0.0], "constant gimbal yaw, pitch command", "rad", length=2),
+        "fins": Field("floats", [0.0] * 4, "constant fin commands: upper, lower rudder, port, starboard plane", "rad", length=4),
+    }),
+    "output": Section({
+        "log_rate": Field("float", 50.0, "rate of the logged trajectory and recording", "Hz", min=0.1),
+        "recording": Field("bool", True, "write recording.rrd"),
+        "figures": Field("bool", True, "write figures/*.png"),
+        "settle_band": Field("float", 0.5, "position error band that defines settling", "m", min=0.0),
+        "max_speed": Field("float", 10.0, "speed above which the run counts as diverged", "m/s", min=0.0),
+    }),
+})
+
+
+def resolve(raw: dict, file=None, overrides: list[str] = ()) -> dict:
+    """Validate raw TOML data (plus `KEY=VALUE` overrides) into a complete scenario."""
+    data = apply_overrides(raw, list(overrides), SPEC)
+    try:
+        sc = validate(data, SPEC, file)
+    except ConfigError as exc:       # name the --set that brought a bad value in, not the file
+        for item in overrides:
+            if item.split("=", 1)[0].strip() == exc.key.split("[")[0]:
+                raise ConfigError(f"--set {item}", exc.key, exc.reason) from None
+        raise
+    if not sc["name"]:
+        sc["name"] = Path(file).stem if file else "scenario"
+    try:
+        params = load_params(sc["vehicle"]["params"])
+    except ValueError as exc:
+        raise ConfigError(file, "vehicle.params", str(exc)) from None
+    if sc["controller"]["kind"] != "none":   # the controller checks its own cross-key rules
+        import numpy as np
+
+        from .control.autopilot import Autopilot
+        from .reference import Path as ReferencePath
+        from .runner import autopilot_config
+        try:
+            Autopilot(params, autopilot_config(sc["controller"]), ReferencePath(sc["reference"]["points"]),
+                      np.random.default_rng(0))
+        except ValueError as exc:
+            raise ConfigError(file, "controller", str(exc)) from None
+    step_ratio = sc["output"]["log_rate"] * sc["dt"]
+    if step_ratio > 1.0:
+        raise ConfigError(file, "output.log_rate", f"must not exceed the physics rate 1/dt = {1 / sc['dt']:g} Hz")
+    ctrl_ratio = sc["controller"]["rate"] * sc["dt"]
+    if ctrl_ratio > 1.0:
+        raise ConfigError(file, "controller.rate", f"must not exceed the physics rate 1/dt = {1 / sc['dt']:g} Hz")
+    return sc
+
+
+def find(name_or_path: str | Path) -> Path:
+    """A scenario path as given, or a shipped scenario by name (with or without .toml)."""
+    p = Path(name_or_path)
+    if p.exists():
+        return p
+    for cand in (SCENARIOS_DIR / p, SCENARIOS_DIR / f"{p}.toml"):
+        if cand.exists():
+            return cand
+    raise ConfigError(p, "", "no such scenario file (auv-mj list shows the shipped ones)")
+
+
+def load(name_or_path: str | Path, overrides: list[str] = (), seed: int | None = None) -> dict:
+    path = find(name_or_path)
+    raw = load_toml(path)
+    sc = resolve(raw, path, overrides)
+    if seed is not None:
+        sc["seed"] = int(seed)
+    return sc
+
+
+def shipped() -> list[Path]:
+    """The vehicle scenarios in scenarios/ (the paper's example has its own schema)."""
+    return sorted(p for p in SCENARIOS_DIR.glob("*.toml") if p.stem != "paper_example")
+
+
+README = SCENARIOS_DIR / "README.md"
+_MARK = "<!-- keys: generated by auv_mj.scenario.write_readme() -->\n"
+
+
+def readme_table() -> str:
+    """The key reference of scenarios/README.md, from SPEC (a test keeps the file in step)."""
+    from .schema import describe
+    rows = ["| key | type | unit | default | meaning |", "|---|---|---|---|---|"]
+    for key, kind, unit, default, doc in describe(SPEC):
+        rows.append(f"| `{key}` | {kind} | {unit} | `{default}` | {doc.replace('|', '/')} |")
+    return "\n".join(rows) + "\n"
+
+
+def write_readme() -> None:
+    text = README.read_text()
+    README.write_text(text[: text.index(_MARK) + len(_MARK)] + readme_table())

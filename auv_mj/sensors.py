@@ -1,0 +1,86 @@
+"""What the controller is allowed to see: noisy, biased, sampled, sometimes missing readings.
+
+Channels (marine frames, SI):
+    position      x, y   NED position fix of the CB (m)      e.g. USBL / LBL
+    depth         z      NED depth of the CB (m)             pressure sensor
+    attitude      phi, theta, psi (rad, ZYX)                 AHRS
+    angular_rate  p, q, r (rad/s, body FRD)                  gyro
+
+Velocity is not measured (as in the paper): the high-gain observers estimate it. Each channel
+has a rate (Hz), white-noise standard deviation, constant bias and a dropout probability per
+sample; a dropped sample leaves the previous reading in place and is flagged `fresh=False`.
+One seeded `numpy.random.Generator` drives them all, so the same seed gives the same readings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .frames import wrap_angle
+
+CHANNELS = {"position": 2, "depth": 1, "attitude": 3, "angular_rate": 3}
+
+
+@dataclass
+class ChannelSpec:
+    rate: float                  # Hz
+    noise: float = 0.0           # standard deviation, channel units
+    bias: tuple = ()             # per component, channel units (empty: zero)
+    dropout: float = 0.0         # probability a sample is lost
+
+
+class Channel:
+    def __init__(self, name: str, spec: ChannelSpec, rng: np.random.Generator):
+        n = CHANNELS[name]
+        self.name, self.n, self.rng = name, n, rng
+        self.period = 1.0 / spec.rate
+        self.noise = float(spec.noise)
+        self.bias = np.zeros(n) if len(spec.bias) == 0 else np.asarray(spec.bias, float).reshape(n)
+        self.dropout = float(spec.dropout)
+        self.value = None            # last reading (None until the first sample arrives)
+        self.fresh = False           # a new sample arrived at the last update
+        self._next = 0.0
+
+    def update(self, t: float, truth: np.ndarray) -> None:
+        self.fresh = False
+        if t + 1e-12 < self._next:
+            return
+        self._next += self.period
+        # draw noise and the dropout coin every sample, lost or not: the random stream (and so
+        # every later reading) does not depend on which samples were lost
+        noise = self.rng.standard_normal(self.n) * self.noise
+        lost = self.rng.random() < self.dropout
+        if lost and self.value is not None:
+            return
+        value = truth + self.bias + noise
+        if self.name == "attitude":
+            value = wrap_angle(value)
+        self.value = value
+        self.fresh = True
+
+
+class SensorSuite:
+    """All channels, sampled from the true state every physics step."""
+
+    def __init__(self, specs: dict[str, ChannelSpec], rng: np.random.Generator):
+        unknown = set(specs) - set(CHANNELS)
+        if unknown:
+            raise ValueError(f"unknown sensor channel(s) {sorted(unknown)}")
+        self.channels = {name: Channel(name, specs[name], rng) for name in CHANNELS}
+        self.next_due = 0.0      # time (s) at which the next sample of any channel is due: a
+                                 # caller may skip update() (and computing the state) before it
+        self.next_due = 0.0          # time of the next sample of any channel (s)
+
+    def update(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
+        c = self.channels
+        c["position"].update(t, eta[0:2])
+        c["depth"].update(t, eta[2:3])
+        c["attitude"].update(t, eta[3:6])
+        c["angular_rate"].update(t, nu[3:6])
+        self.next_due = min(ch._next for ch in c.values())
+        self.next_due = min(ch._next for ch in c.values())
+
+    def reading(self) -> dict[str, np.ndarray | None]:
+        return {name: ch.value for name, ch in self.channels.items()}

@@ -1,0 +1,151 @@
+"""The scenario runner and `auv-mj run / list / compare`: outputs, validation, divergence,
+determinism, and the recording read back with rerun's own reader."""
+
+import json
+
+import numpy as np
+import pytest
+
+from auv_mj import cli, rrd, runner, scenario
+from auv_mj.schema import ConfigError
+
+SHORT = ["duration=4.0"]
+
+
+def run_cli(args, capsys):
+    code = cli.main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("path", scenario.shipped(), ids=lambda p: p.stem)
+def test_every_shipped_scenario_validates(path):
+    sc = scenario.load(path)
+    assert sc["name"] == path.stem and sc["description"]
+
+
+def test_default_run_writes_every_output(tmp_path, capsys):
+    out = tmp_path / "sk"
+    code, stdout, _ = run_cli(["run", "--out", str(out), "--set", "duration=4.0"], capsys)
+    assert code == 0, stdout
+    for name in ("scenario.toml", "trajectory.csv", "metrics.json", "recording.rrd",
+                 "figures/position_error.png", "figures/estimates.png", "figures/thrust_and_duty.png"):
+        assert (out / name).is_file(), name
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    for col in ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+                "x_hat", "y_hat", "z_hat", "vx_hat", "vy_hat", "vz_hat", "x_ref", "y_ref", "z_ref",
+                "thrust", "gimbal_yaw", "gimbal_pitch", "rudder_upper", "rudder_lower",
+                "plane_port", "plane_starboard", "xi", "cx", "cy", "cz"):
+        assert col in header, col
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in ("rms_position_error_m", "max_position_error_m", "settling_time_s", "thrust_impulse_Ns",
+                "thrust_energy", "thruster_on_time_s", "duty_cycle", "saturation_fraction",
+                "peak_thrust_N", "wall_time_s", "realtime_factor"):
+        assert key in metrics, key
+    # the resolved scenario runs again as it is and says which scenario it was
+    resolved = scenario.load(out / "scenario.toml")
+    assert resolved["name"] == "station_keeping" and resolved["duration"] == 4.0
+
+
+def test_recording_reads_back_one_row_per_logged_step(tmp_path):
+    sc = scenario.load("station_keeping", SHORT)
+    result = runner.run(sc)
+    from auv_mj import recording
+    path = tmp_path / "r.rrd"
+    recording.write(path, result)
+    rec = rrd.read(path)
+    n = len(result.log)
+    assert n == int(4.0 * sc["output"]["log_rate"]) + 1
+    for entity in ("world/vehicle", "world/estimate", "world/vehicle/thrust", "plots/thrust/actual",
+                   "plots/estimate/x_hat", "plots/gate/xi"):
+        assert rec.rows[entity] == n, entity
+    t, thrust = rec.series["plots/thrust/actual"]
+    np.testing.assert_allclose(t, result.column("t"), atol=1e-9)
+    np.testing.assert_array_equal(thrust, result.column("thrust"))
+    assert "[controller]" in rec.static["meta/scenario"] and "<mujoco" in rec.static["meta/model"]
+    assert rec.versions["seed"] == sc["seed"]
+
+
+def test_same_seed_same_run_bit_for_bit_and_other_seed_differs():
+    a = runner.run(scenario.load("station_keeping", SHORT))
+    b = runner.run(scenario.load("station_keeping", SHORT))
+    c = runner.run(scenario.load("station_keeping", SHORT, seed=99))
+    assert np.array_equal(a.log, b.log, equal_nan=True)
+    assert not np.array_equal(a.log, c.log, equal_nan=True)
+
+
+def test_controllers_on_the_same_seed_see_the_same_current():
+    a = runner.run(scenario.load("station_keeping", SHORT))
+    b = runner.run(scenario.load("station_keeping_pid", SHORT))
+    for col in ("cx", "cy", "cz"):
+        assert np.array_equal(a.column(col), b.column(col))
+    assert not np.array_equal(a.column("thrust_cmd"), b.column("thrust_cmd"))
+
+
+@pytest.mark.parametrize("content, key, reason", [
+    ('duration = 10.0\n[bogus]\nx = 1\n', "bogus", "unknown key"),
+    ('duration = "long"\n', "duration", "expected a number"),
+    ('duration = -5.0\n', "duration", ">= "),
+    ('[current]\nmean = [0.1, 0.2]\n', "current.mean", "expected 3 numbers"),
+    ('[controller]\nkind = "lqr"\n', "controller.kind", "must be one of"),
+    ('[vehicle.params]\nnot_a_param = 1.0\n', "vehicle.params", "not_a_param"),
+    ('[sensors.depth]\ndropout = 1.5\n', "sensors.depth.dropout", "<= 1"),
+    ('duration = \n', "", "not valid TOML"),
+])
+def test_bad_scenario_files_exit_2_naming_file_key_and_reason(tmp_path, capsys, content, key, reason):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(content)
+    code, _, err = run_cli(["run", str(bad), "--out", str(tmp_path / "o"), "--quiet"], capsys)
+    assert code == 2
+    assert str(bad) in err and reason in err and (f"'{key}'" in err if key else True)
+    assert "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_override_names_the_override(capsys, tmp_path):
+    code, _, err = run_cli(["run", "--set", "duration=-1.0", "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "--set duration=-1.0" in err and "'duration'" in err
+    code, _, err = run_cli(["run", "--set", "controller.P=2.0", "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "controller" in err and "2.0" in err and "Traceback" not in err
+    code, _, err = run_cli(["run", "--set", "nope.key=1", "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "'nope'" in err
+
+
+def test_diverging_run_exits_3_and_keeps_its_partial_outputs(tmp_path, capsys):
+    out = tmp_path / "div"
+    code, _, err = run_cli(["run", "open_loop", "--out", str(out), "--quiet",
+                            "--set", "open_loop.body_wrench=[100, 0, 0, 0, 0, 0]",
+                            "--set", "output.max_speed=3.0"], capsys)
+    assert code == 3 and "speed above" in err and "Traceback" not in err
+    rows = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
+    assert 10 < len(rows) < 30 * 50 + 1                  # stopped early, rows kept
+    assert np.all(np.isfinite(rows[:, 1:13]))
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["diverged"].startswith("speed above")
+    assert rrd.read(out / "recording.rrd").rows["world/vehicle"] == len(rows)
+
+
+def test_list_and_compare(tmp_path, capsys):
+    code, out, _ = run_cli(["list"], capsys)
+    assert code == 0 and "station_keeping" in out and "waypoints" in out
+    dirs = []
+    for name in ("station_keeping", "station_keeping_pid"):
+        d = tmp_path / name
+        assert cli.main(["run", name, "--out", str(d), "--quiet", "--set", "duration=2.0",
+                         "--set", "output.recording=false", "--set", "output.figures=false"]) == 0
+        dirs.append(str(d))
+    md = tmp_path / "compare.md"
+    code, out, _ = run_cli(["compare", *dirs, "--out", str(md)], capsys)
+    assert code == 0 and "probability_gain" in out and "pid" in out
+    assert "| thrust_energy |" in md.read_text()
+    code, _, err = run_cli(["compare", str(tmp_path)], capsys)
+    assert code == 2 and "no metrics.json" in err
+
+
+def test_scenarios_readme_documents_every_key():
+    assert scenario.readme_table() in scenario.README.read_text()
+
+
+def test_overrides_are_validated_like_the_file():
+    with pytest.raises(ConfigError, match="controller.rate"):
+        scenario.load("station_keeping", ["controller.rate=1000.0", "dt=0.002"])
