@@ -16,7 +16,9 @@ from . import figures, recording
 from .runner import COLUMNS, RunResult
 
 
-def write(out: str | Path, result: RunResult) -> dict[str, Path]:
+def write(out: str | Path, result: RunResult, recorded: dict | None = None, frames=()) -> dict[str, Path]:
+    """`recorded` (column -> (t, values)) adds a recorded run beside this one in the .rrd (replay);
+    `frames` ((t, RGB image) pairs) are logged as camera/chase."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
@@ -28,7 +30,8 @@ def write(out: str | Path, result: RunResult) -> dict[str, Path]:
     paths["metrics"].write_text(json.dumps(result.metrics, indent=2) + "\n")
     if result.scenario["output"]["recording"]:
         paths["recording"] = out / "recording.rrd"
-        recording.write(paths["recording"], result)
+        extra = {f"recorded/state/{c}": tv for c, tv in (recorded or {}).items()}
+        recording.write(paths["recording"], result, extra_series=extra, compare=bool(recorded), frames=frames)
     if result.scenario["output"]["figures"]:
         paths["figures"] = out / "figures"
         figures.write(paths["figures"], result)

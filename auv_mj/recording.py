@@ -9,7 +9,9 @@ Static entities make a recording self-contained (replay needs nothing else):
     meta/model        the MJCF text of models/torpedo.xml
     meta/params       the parameter table in force, TOML
     meta/versions     auv_mj, MuJoCo, rerun and numpy versions, and the seed, JSON
-Time series live under plots/... on the `sim_time` timeline, one row per logged step.
+Every trajectory column (true state, estimates, set-point, actuators, xi and P, current,
+sensor readings) is a time series state/<column> on the `sim_time` timeline, one row per
+logged step (NaN where a value does not exist yet, e.g. an estimate before the first reading).
 """
 
 from __future__ import annotations
@@ -25,35 +27,30 @@ from .paths import MODEL_XML
 
 TIMELINE = "sim_time"
 HULL_HALF = (0.665, 0.0955, 0.0955)         # m: L/2, D/2, D/2
-SERIES = {                                   # entity -> trajectory column
-    "plots/error/x": "err_x", "plots/error/y": "err_y", "plots/error/z": "err_z",
-    "plots/error/norm": "err_norm",
-    "plots/estimate/x_true": "x", "plots/estimate/x_hat": "x_hat",
-    "plots/estimate/y_true": "y", "plots/estimate/y_hat": "y_hat",
-    "plots/estimate/z_true": "z", "plots/estimate/z_hat": "z_hat",
-    "plots/velocity/vx_hat": "vx_hat", "plots/velocity/vy_hat": "vy_hat", "plots/velocity/vz_hat": "vz_hat",
-    "plots/thrust/actual": "thrust", "plots/thrust/command": "thrust_cmd",
-    "plots/gimbal/yaw": "gimbal_yaw", "plots/gimbal/pitch": "gimbal_pitch",
-    "plots/fins/rudder_upper": "rudder_upper", "plots/fins/rudder_lower": "rudder_lower",
-    "plots/fins/plane_port": "plane_port", "plots/fins/plane_starboard": "plane_starboard",
-    "plots/gate/xi": "xi", "plots/gate/P": "P",
-    "plots/attitude/phi": "phi", "plots/attitude/theta": "theta", "plots/attitude/psi": "psi",
-    "plots/current/cx": "cx", "plots/current/cy": "cy", "plots/current/cz": "cz",
+FORMAT = 1                                   # bump when the layout below changes incompatibly
+# every trajectory column is logged as state/<column>; these views pick from them
+VIEWS = {
+    "position error (m)": ["err_x", "err_y", "err_z", "err_norm"],
+    "estimate vs truth (m)": ["x", "x_hat", "y", "y_hat", "z", "z_hat"],
+    "thrust (N)": ["thrust", "thrust_cmd"],
+    "gimbal and fins (rad)": ["gimbal_yaw", "gimbal_pitch", "rudder_upper", "rudder_lower",
+                              "plane_port", "plane_starboard"],
+    "probability gain xi, P": ["xi", "P"],
+    "current (m/s, NED)": ["cx", "cy", "cz"],
 }
 
 
-def blueprint() -> rrb.Blueprint:
+def blueprint(compare: bool = False) -> rrb.Blueprint:
+    def contents(names):
+        out = [f"+ /state/{n}" for n in names]
+        if compare:                             # replay: the recorded run beside the replayed one
+            out += [f"+ /recorded/state/{n}" for n in names]
+        return out
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(name="vehicle (NED)", origin="world"),
-            rrb.Vertical(
-                rrb.TimeSeriesView(name="position error (m)", origin="plots/error"),
-                rrb.TimeSeriesView(name="estimate vs truth (m)", origin="plots/estimate"),
-                rrb.TimeSeriesView(name="thrust (N)", origin="plots/thrust"),
-                rrb.TimeSeriesView(name="gimbal (rad)", origin="plots/gimbal"),
-                rrb.TimeSeriesView(name="fins (rad)", origin="plots/fins"),
-                rrb.TimeSeriesView(name="probability gain xi, P", origin="plots/gate"),
-            ),
+            rrb.Vertical(*(rrb.TimeSeriesView(name=name, contents=contents(cols))
+                           for name, cols in VIEWS.items())),
             column_shares=[3, 2],
         ),
         collapse_panels=True,
@@ -70,8 +67,9 @@ def columns_of(log: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def write(path: str | Path, result, quat: np.ndarray | None = None, extra_series: dict | None = None,
-          prefix: str = "") -> None:
-    """Write `result` (a runner.RunResult) to `path` as an .rrd file."""
+          compare: bool = False, frames=()) -> None:
+    """Write `result` (a runner.RunResult) to `path` as an .rrd file. `extra_series` maps
+    entity -> (t, values) for additional scalar series (replay logs the recorded run so)."""
     import mujoco
     import tomli_w
 
@@ -82,7 +80,7 @@ def write(path: str | Path, result, quat: np.ndarray | None = None, extra_series
     cols = columns_of(log)
     t = cols["t"]
     rec = rr.RecordingStream("auv_mj", recording_id=f"{result.scenario['name']}-{result.scenario['seed']}")
-    rec.save(str(path), default_blueprint=blueprint())
+    rec.save(str(path), default_blueprint=blueprint(compare))
     time_col = [rr.TimeColumn(TIMELINE, duration=t)]
 
     rec.log("world", rr.ViewCoordinates.FRD, static=True)
@@ -91,7 +89,7 @@ def write(path: str | Path, result, quat: np.ndarray | None = None, extra_series
     rec.log("meta/params", rr.TextDocument(tomli_w.dumps(dict(result.params))), static=True)
     rec.log("meta/versions", rr.TextDocument(json.dumps({
         "auv_mj": __version__, "mujoco": mujoco.__version__, "rerun": rr.__version__,
-        "numpy": np.__version__, "seed": result.scenario["seed"], "format": 1,
+        "numpy": np.__version__, "seed": result.scenario["seed"], "format": FORMAT, "kind": "vehicle",
     })), static=True)
     rec.log("world/vehicle/hull", rr.Ellipsoids3D(half_sizes=[HULL_HALF], colors=[(230, 190, 30)],
                                                    fill_mode="solid"), static=True)
@@ -117,12 +115,16 @@ def write(path: str | Path, result, quat: np.ndarray | None = None, extra_series
     if np.isfinite(est).any():
         rec.send_columns("world/estimate", indexes=time_col, columns=rr.Points3D.columns(positions=est, radii=np.full(len(t), 0.05)))
     rec.log("world/path", rr.LineStrips3D([pos], colors=[(80, 160, 255)]), static=True)
-    for entity, name in SERIES.items():
-        values = cols[name]
-        if np.isfinite(values).any():
-            rec.send_columns(prefix + entity, indexes=time_col, columns=rr.Scalars.columns(scalars=values))
-    for entity, values in (extra_series or {}).items():
-        rec.send_columns(entity, indexes=time_col, columns=rr.Scalars.columns(scalars=values))
+    for name, values in cols.items():
+        if name != "t":
+            rec.send_columns(f"state/{name}", indexes=time_col,
+                             columns=rr.Scalars.columns(scalars=values))
+    for entity, (t_extra, values) in (extra_series or {}).items():
+        rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=t_extra)],
+                         columns=rr.Scalars.columns(scalars=values))
+    for t_frame, jpeg in frames:                 # camera frames of a video export, JPEG bytes
+        rec.set_time(TIMELINE, duration=t_frame)
+        rec.log("camera/chase", rr.EncodedImage(contents=jpeg, media_type="image/jpeg"))
     rec.flush()
 
 

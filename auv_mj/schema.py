@@ -191,6 +191,10 @@ def apply_overrides(data: dict, overrides: list[str], spec: Section) -> dict:
                 if isinstance(sub, Section):
                     raise ConfigError(None, key, "is a table; set one of its keys")
                 node[part] = value
+            elif isinstance(sub, Field) and sub.kind == "table" and i == len(parts) - 2:
+                # a free table (e.g. vehicle.params): its entries are checked by its owner
+                node.setdefault(part, {})[parts[-1]] = value
+                break
             else:
                 if not isinstance(sub, Section):
                     raise ConfigError(None, ".".join(parts[: i + 1]), "is not a table")

@@ -56,10 +56,10 @@ def test_recording_reads_back_one_row_per_logged_step(tmp_path):
     rec = rrd.read(path)
     n = len(result.log)
     assert n == int(4.0 * sc["output"]["log_rate"]) + 1
-    for entity in ("world/vehicle", "world/estimate", "world/vehicle/thrust", "plots/thrust/actual",
-                   "plots/estimate/x_hat", "plots/gate/xi"):
+    for entity in ("world/vehicle", "world/estimate", "world/vehicle/thrust", "state/thrust",
+                   "state/x", "state/x_hat", "state/vz_hat", "state/xi", "state/meas_psi"):
         assert rec.rows[entity] == n, entity
-    t, thrust = rec.series["plots/thrust/actual"]
+    t, thrust = rec.series["state/thrust"]
     np.testing.assert_allclose(t, result.column("t"), atol=1e-9)
     np.testing.assert_array_equal(thrust, result.column("thrust"))
     assert "[controller]" in rec.static["meta/scenario"] and "<mujoco" in rec.static["meta/model"]
