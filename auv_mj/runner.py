@@ -75,105 +75,159 @@ def autopilot_config(ctrl: dict) -> AutopilotConfig:
     return AutopilotConfig(kind=kind, allocation=alloc, **kw)
 
 
-def run(sc: dict, progress=None) -> RunResult:
-    """Simulate a resolved scenario. `progress(fraction)` is called now and then if given."""
-    wall0 = time.perf_counter()
-    dt = sc["dt"]
-    n_steps = int(round(sc["duration"] / dt))
-    n_log = _ratio(sc["output"]["log_rate"], dt, "output.log_rate")
-    ctrl = sc["controller"]
-    closed_loop = ctrl["kind"] != "none"
-    n_ctrl = _ratio(ctrl["rate"], dt, "controller.rate") if closed_loop else 0
+class Simulation:
+    """A scenario's world, sensors, actuators and log, advanced step by step.
 
-    ss = np.random.SeedSequence(sc["seed"])
-    rng_current, rng_sensors, rng_control = (np.random.default_rng(s) for s in ss.spawn(3))
+    The order within a physics step k is fixed: `observe()` (sensors sample when due, the log
+    row when due, divergence checks), then the controller may act on `readings()`, then
+    `step(cmd)` (thruster limits, MuJoCo and the plugins). `run()` drives it with the
+    scenario's own controller; the dm_control environment drives it with an agent's actions.
+    """
 
-    veh_cfg = sc["vehicle"]
-    vehicle = Vehicle(params=veh_cfg["params"], effects=veh_cfg["effects"], added_mass=veh_cfg["added_mass"])
-    params = dict(vehicle.params)
-    phys = vehicle.physics(dt=dt)
-    cur = sc["current"]
-    phys.current = OceanCurrent(cur["kind"], mean=cur["mean"], sigma=cur["sigma"], mu=cur["mu"],
-                                limit=cur["limit"], rng=rng_current)
-    ol = sc["open_loop"]
-    phys.reset(sc["initial"]["eta"], sc["initial"]["nu"], fins=ol["fins"] if not closed_loop else np.zeros(4))
-    sensors = SensorSuite({name: ChannelSpec(**spec) for name, spec in sc["sensors"].items()}, rng_sensors)
-    reference = ReferencePath(sc["reference"]["points"], sc["reference"]["speed"])
-    thruster = Thruster(phys)
-    if closed_loop:
-        pilot = Autopilot(vehicle.params, autopilot_config(ctrl), reference, rng_control)
-        cmd = ActuatorCommand()
-    else:
-        pilot = None
-        phys.body_wrench = [float(x) for x in ol["body_wrench"]]
-        cmd = ActuatorCommand(ol["thrust"], ol["gimbal"][0], ol["gimbal"][1], tuple(ol["fins"]))
+    def __init__(self, sc: dict, progress=None):
+        self.sc, self.progress = sc, progress
+        self.wall0 = time.perf_counter()
+        self.dt = dt = sc["dt"]
+        self.n_steps = int(round(sc["duration"] / dt))
+        self.n_log = _ratio(sc["output"]["log_rate"], dt, "output.log_rate")
+        ctrl = sc["controller"]
+        self.closed_loop = ctrl["kind"] != "none"
+        self.n_ctrl = _ratio(ctrl["rate"], dt, "controller.rate")
+        ss = np.random.SeedSequence(sc["seed"])
+        rng_current, rng_sensors, self.rng_control = (np.random.default_rng(s) for s in ss.spawn(3))
 
-    rows = n_steps // n_log + 1
-    log = np.full((rows, len(COLUMNS)), np.nan)
-    d, idx = phys.data, phys.idx
-    est = np.full(6, np.nan)
-    xi, P, saturated = 1.0, 1.0, 0.0
-    impulse = energy = on_time = 0.0
-    n_ctrl_steps = n_sat = 0
-    max_speed = sc["output"]["max_speed"]
-    bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
-    diverged = None
-    row = 0
-    next_progress = 0.0
-    for k in range(n_steps + 1):
-        t = k * dt
-        logging = k % n_log == 0
+        veh_cfg = sc["vehicle"]
+        self.vehicle = Vehicle(params=veh_cfg["params"], effects=veh_cfg["effects"],
+                               added_mass=veh_cfg["added_mass"])
+        self.params = dict(self.vehicle.params)
+        self.phys = phys = self.vehicle.physics(dt=dt)
+        cur = sc["current"]
+        phys.current = OceanCurrent(cur["kind"], mean=cur["mean"], sigma=cur["sigma"], mu=cur["mu"],
+                                    limit=cur["limit"], rng=rng_current)
+        ol = sc["open_loop"]
+        phys.reset(sc["initial"]["eta"], sc["initial"]["nu"], fins=np.zeros(4) if self.closed_loop else ol["fins"])
+        self.sensors = SensorSuite({name: ChannelSpec(**spec) for name, spec in sc["sensors"].items()}, rng_sensors)
+        self.reference = ReferencePath(sc["reference"]["points"], sc["reference"]["speed"])
+        self.thruster = Thruster(phys)
+        if not self.closed_loop:
+            phys.body_wrench = [float(x) for x in ol["body_wrench"]]
+
+        self.log = np.full((self.n_steps // self.n_log + 1, len(COLUMNS)), np.nan)
+        self.row = 0
+        self.k = 0
+        self._observed = -1
+        # what the controller last reported, for the log
+        self.est = np.full(6, np.nan)
+        self.xi, self.P, self.saturated = 1.0, 1.0, 0.0
+        self.impulse = self.energy = self.on_time = 0.0
+        self.n_ctrl_steps = self.n_sat = 0
+        self.diverged = None
+        self._next_progress = 0.0
+
+    @property
+    def t(self) -> float:
+        return self.k * self.dt
+
+    @property
+    def finished(self) -> bool:
+        return self.diverged is not None or self.k >= self.n_steps
+
+    def readings(self) -> dict:
+        return self.sensors.reading()
+
+    def observe(self) -> None:
+        """Sensors and log at the present step (once per step; a no-op when repeated)."""
+        if self._observed == self.k or self.diverged:
+            return
+        self._observed = k = self.k
+        t = k * self.dt
+        phys, sensors = self.phys, self.sensors
+        logging = k % self.n_log == 0
         if logging or t + 1e-12 >= sensors.next_due:
             eta, nu = phys.eta(), phys.nu()
             sensors.update(t, eta, nu)
-        if logging:
-            if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
-                diverged = f"non-finite state at t = {t:.3f} s"
-            elif math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2) > max_speed:
-                diverged = f"speed above output.max_speed = {max_speed} m/s at t = {t:.3f} s"
-            elif d.warning[bad_qacc].number:
-                diverged = f"MuJoCo reported a bad acceleration (instability) before t = {t:.3f} s"
-            if diverged:
-                break
-            p_ref = reference(t)[0]
-            r = sensors.reading()
-            meas = [*(r["position"] if r["position"] is not None else (np.nan,) * 2),
-                    *(r["depth"] if r["depth"] is not None else (np.nan,)),
-                    *(r["attitude"] if r["attitude"] is not None else (np.nan,) * 3),
-                    *(r["angular_rate"] if r["angular_rate"] is not None else (np.nan,) * 3)]
-            qp = d.qpos
-            log[row] = (t, *eta, *nu, *est, *p_ref,
-                        d.act[0], qp[idx.gimbal_qpos[0]], qp[idx.gimbal_qpos[1]],
-                        *(qp[i] for i in idx.fin_qpos), xi, P, *phys.current.velocity,
-                        d.ctrl[idx.act_thrust], saturated, *meas)
-            row += 1
-            if progress is not None and t >= next_progress:
-                progress(t / sc["duration"])
-                next_progress += sc["duration"] / 100
-        if k == n_steps:
-            break
-        if closed_loop and k % n_ctrl == 0:
-            out = pilot.step(t, sensors.reading())
-            if out is not None:
-                cmd, xi, P = out.command, out.xi, out.P
-                est = out.estimate
-                saturated = float(out.saturated)
-                n_ctrl_steps += 1
-                n_sat += out.saturated
-        thruster.apply(cmd, dt)
+        if not logging:
+            return
+        d, idx = phys.data, phys.idx
+        max_speed = self.sc["output"]["max_speed"]
+        if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
+            self.diverged = f"non-finite state at t = {t:.3f} s"
+        elif math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2) > max_speed:
+            self.diverged = f"speed above output.max_speed = {max_speed} m/s at t = {t:.3f} s"
+        elif d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+            self.diverged = f"MuJoCo reported a bad acceleration (instability) before t = {t:.3f} s"
+        if self.diverged:
+            return
+        r = sensors.reading()
+        meas = [*(r["position"] if r["position"] is not None else (np.nan,) * 2),
+                *(r["depth"] if r["depth"] is not None else (np.nan,)),
+                *(r["attitude"] if r["attitude"] is not None else (np.nan,) * 3),
+                *(r["angular_rate"] if r["angular_rate"] is not None else (np.nan,) * 3)]
+        qp = d.qpos
+        self.log[self.row] = (t, *eta, *nu, *self.est, *self.reference(t)[0],
+                              d.act[0], qp[idx.gimbal_qpos[0]], qp[idx.gimbal_qpos[1]],
+                              *(qp[i] for i in idx.fin_qpos), self.xi, self.P, *phys.current.velocity,
+                              d.ctrl[idx.act_thrust], self.saturated, *meas)
+        self.row += 1
+        if self.progress is not None and t >= self._next_progress:
+            self.progress(t / self.sc["duration"])
+            self._next_progress += self.sc["duration"] / 100
+
+    def report(self, out) -> None:
+        """Record what a controller said this period (for the log and the metrics)."""
+        self.xi, self.P, self.est = out.xi, out.P, out.estimate
+        self.saturated = float(out.saturated)
+        self.n_ctrl_steps += 1
+        self.n_sat += out.saturated
+
+    def step(self, cmd: ActuatorCommand) -> None:
+        """One physics step under `cmd` (after observe())."""
+        d, idx, dt = self.phys.data, self.phys.idx, self.dt
+        self.thruster.apply(cmd, dt)
         T = float(d.act[0])
-        impulse += abs(T) * dt
-        energy += T * T * dt
+        self.impulse += abs(T) * dt
+        self.energy += T * T * dt
         if d.ctrl[idx.act_thrust] != 0.0:
-            on_time += dt
-        phys.step()
-    log = log[:row]
-    wall = time.perf_counter() - wall0
-    sim_time = float(log[-1, 0]) if row else 0.0
-    from .metrics import run_metrics
-    metrics = run_metrics(log, sc, thrust_impulse=impulse, thrust_energy=energy, on_time=on_time,
-                          saturation_fraction=(n_sat / n_ctrl_steps if n_ctrl_steps else 0.0),
-                          wall_time=wall, sim_time=sim_time)
-    metrics["diverged"] = diverged
-    metrics["auv_mj_version"] = __version__
-    return RunResult(sc, log, metrics, diverged, params)
+            self.on_time += dt
+        self.phys.step()
+        self.k += 1
+
+    def result(self) -> RunResult:
+        log = self.log[:self.row]
+        wall = time.perf_counter() - self.wall0
+        sim_time = float(log[-1, 0]) if self.row else 0.0
+        from .metrics import run_metrics
+        metrics = run_metrics(log, self.sc, thrust_impulse=self.impulse, thrust_energy=self.energy,
+                              on_time=self.on_time,
+                              saturation_fraction=(self.n_sat / self.n_ctrl_steps if self.n_ctrl_steps else 0.0),
+                              wall_time=wall, sim_time=sim_time)
+        metrics["diverged"] = self.diverged
+        metrics["auv_mj_version"] = __version__
+        return RunResult(self.sc, log, metrics, self.diverged, self.params)
+
+
+def open_loop_command(sc: dict) -> ActuatorCommand:
+    ol = sc["open_loop"]
+    return ActuatorCommand(ol["thrust"], ol["gimbal"][0], ol["gimbal"][1], tuple(ol["fins"]))
+
+
+def run(sc: dict, progress=None) -> RunResult:
+    """Simulate a resolved scenario with its own controller. `progress(fraction)` is called
+    now and then if given."""
+    sim = Simulation(sc, progress)
+    if sim.closed_loop:
+        pilot = Autopilot(sim.vehicle.params, autopilot_config(sc["controller"]), sim.reference, sim.rng_control)
+        cmd = ActuatorCommand()
+    else:
+        pilot, cmd = None, open_loop_command(sc)
+    while True:
+        sim.observe()
+        if sim.finished:
+            break
+        if pilot is not None and sim.k % sim.n_ctrl == 0:
+            out = pilot.step(sim.t, sim.readings())
+            if out is not None:
+                cmd = out.command
+                sim.report(out)
+        sim.step(cmd)
+    return sim.result()
