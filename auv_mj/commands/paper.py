@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..errors import BadInput, Diverged
 from ..paper.scenario import DEFAULT_SCENARIO, resolve_scenario
-from ..schema import apply_overrides, load_toml
+from ..schema import load_toml
 
 
 def add_parser(subparsers) -> None:
@@ -16,7 +16,8 @@ def add_parser(subparsers) -> None:
         "paper", help="reproduce the paper's Section 4 example",
         description="Run probability-gain backstepping, plain backstepping and PID on identical "
                     "noise paths of the paper's eq. (41) and write gains.json, metrics.json, "
-                    "trajectories/*.csv, figures/*.png and claims.md to --out.")
+                    "trajectories/*.csv, figures/*.png, claims.md and recording.rrd (replayable with "
+                    "auv-mj replay) to --out.")
     p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
     p.add_argument("--scenario", default=DEFAULT_SCENARIO, metavar="FILE",
                    help=f"scenario TOML (default {DEFAULT_SCENARIO}, looked up in the repository "
@@ -51,14 +52,14 @@ class _Progress:
 
 
 def run(args) -> int:
-    from ..paper.scenario import SCHEMA, validate_scenario
+    from ..paper.scenario import resolve
 
     for flag, value, low in (("--runs", args.runs, 1), ("--seed", args.seed, 0),
                              ("--noise-scale", args.noise_scale, 0.0)):
         if value is not None and not value >= low:
             raise BadInput(f"{flag} must be >= {low}, got {value}")
     file = resolve_scenario(args.scenario)
-    sc = validate_scenario(apply_overrides(load_toml(file), args.set, SCHEMA), file)
+    sc = resolve(load_toml(file), file, args.set)
     if args.noise_scale is not None:
         sc["plant"]["noise_scale"] = args.noise_scale
     seed = sc["simulation"]["seed"] if args.seed is None else args.seed
@@ -73,7 +74,8 @@ def run(args) -> int:
     gains, results, info = reproduce_into(out, sc, args.scenario, seed, runs, progress)
 
     if not args.quiet:
-        print(f"wrote {out}/: gains.json metrics.json run.json trajectories/ figures/ claims.md")
+        print(f"wrote {out}/: gains.json metrics.json run.json trajectories/ figures/ claims.md "
+              "recording.rrd")
         print(f"H = {gains.H:g}, H1* = {gains.H_star:.3f} (paper's P: {gains.H_star_paper_P:.3f}), "
               f"b1 = {gains.b1:g}, b2 = {gains.b2:.3f}")
     dead = [n for n, k in info["diverged"].items() if k == runs]

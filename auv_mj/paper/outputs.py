@@ -1,5 +1,5 @@
 """The files of one `auv-mj paper` run: gains.json, metrics.json, run.json, trajectories/*.csv,
-figures/*.png and claims.md."""
+figures/*.png, claims.md and recording.rrd (the self-contained, replayable record: recording.py)."""
 
 from __future__ import annotations
 
@@ -56,12 +56,22 @@ def write_run(out: Path, gains: Gains, results: dict[str, RunResult], info: dict
         write_trajectory(out / "trajectories" / f"{name}.csv", res)
 
 
-def reproduce_into(out: Path, sc: dict, scenario_label, seed: int, runs: int, progress=None):
-    """Run the three controllers and write every output file; returns (gains, results, info)."""
-    gains, results = reproduce(sc, seed, runs, progress=progress)
+def write_outputs(out: Path, sc: dict, scenario_label, seed: int, runs: int, gains: Gains,
+                  results: dict[str, RunResult], recorded: dict | None = None) -> dict:
+    """Every output file of a finished run; returns run.json's content. `recorded` (replay
+    --out): series of a recorded run that recording.rrd shows beside this one."""
+    from . import recording
     info = run_info(sc, scenario_label, seed, runs, results)
     write_run(out, gains, results, info)
     note = f"saturated |u| <= {sc['simulation']['u_max']:g}" if info["saturated"] else ""
     write_figures(results, out / "figures", note)
     (out / "claims.md").write_text(claims_markdown(load_run(out)))
+    recording.write(out / "recording.rrd", sc, seed, runs, gains, results, info, recorded)
+    return info
+
+
+def reproduce_into(out: Path, sc: dict, scenario_label, seed: int, runs: int, progress=None):
+    """Run the three controllers and write every output file; returns (gains, results, info)."""
+    gains, results = reproduce(sc, seed, runs, progress=progress)
+    info = write_outputs(out, sc, scenario_label, seed, runs, gains, results)
     return gains, results, info

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..schema import ConfigError, Field, Section, load_toml, validate
+from ..schema import ConfigError, Field, Section, apply_overrides, load_toml, validate
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_SCENARIO = "scenarios/paper_example.toml"
@@ -88,6 +88,11 @@ def validate_scenario(data: dict, file=None) -> dict:
         if round(n) < 1 or abs(n - round(n)) > 1e-6 * n:
             raise ConfigError(file, key, f"must be a whole multiple of simulation.dt ({dt}), got {value}")
     return sc
+
+
+def resolve(raw: dict, file=None, overrides=()) -> dict:
+    """`KEY=VALUE` overrides applied to raw scenario data, then validated (errors name `file`)."""
+    return validate_scenario(apply_overrides(raw, list(overrides), SCHEMA), file)
 
 
 def load_scenario(path: str | Path = REPO_ROOT / DEFAULT_SCENARIO) -> dict:
