@@ -7,6 +7,7 @@ the appendages weigh. Actuator limits and the thrust time constant also come fro
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -110,9 +111,13 @@ def build_model(p: Mapping[str, float], dt: float = 0.002, gravity: bool = True,
     thrust = spec.actuator("thrust")
     thrust.ctrlrange = [p["thrust_min"], p["thrust_max"]]
     thrust.dynprm[0] = p["thrust_tau"]
-    for name in GIMBAL_JOINTS:
-        spec.actuator(name).ctrlrange = [-p["gimbal_max"], p["gimbal_max"]]
-        spec.joint(name).range = [-1.05 * p["gimbal_max"], 1.05 * p["gimbal_max"]]
+    for name, lim in zip(GIMBAL_JOINTS, (p["gimbal_yaw_max"], p["gimbal_pitch_max"])):
+        if math.isinf(lim):                    # continuous rotation: no stop, no command limit
+            spec.actuator(name).ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+            spec.joint(name).limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        else:
+            spec.actuator(name).ctrlrange = [-lim, lim]
+            spec.joint(name).range = [-1.05 * lim, 1.05 * lim]
     for name in FIN_JOINTS:
         spec.actuator(name).ctrlrange = [-p["fin_max"], p["fin_max"]]
         spec.joint(name).range = [-1.05 * p["fin_max"], 1.05 * p["fin_max"]]

@@ -19,8 +19,8 @@ from .paths import MODELS_DIR
 PARAMS_FILE = MODELS_DIR / "remus100.toml"
 
 # Entries that must be strictly positive, and those that must not be negative.
-_POSITIVE = ("m", "L", "D", "Ixx", "Iyy", "Izz", "rho", "thrust_tau", "fin_max", "gimbal_max",
-             "gimbal_rate_max")
+_POSITIVE = ("m", "L", "D", "Ixx", "Iyy", "Izz", "rho", "thrust_tau", "fin_max", "gimbal_yaw_max",
+             "gimbal_pitch_max", "gimbal_rate_max")
 _NON_NEGATIVE = ("g",)
 # Added-mass pairs that must be equal for M_A to be symmetric (potential flow guarantees it).
 _SYMMETRIC_PAIRS = (("Y_rdot", "N_vdot"), ("Z_qdot", "M_wdot"))
@@ -46,7 +46,7 @@ def load_params(overrides: Mapping[str, float] | None = None) -> Mapping[str, fl
             raise ValueError(f"unknown vehicle parameter {name!r}{hint}")
         if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
             raise ValueError(f"vehicle parameter {name!r} must be a number, got {value!r}")
-        if not math.isfinite(float(value)):
+        if math.isnan(float(value)) or (math.isinf(float(value)) and name != "gimbal_yaw_max"):
             raise ValueError(f"vehicle parameter {name!r} must be finite, got {value!r}")
         params[name] = float(value)
     check(params)
@@ -64,6 +64,9 @@ def check(p: Mapping[str, float]) -> None:
         if p[a] != p[b]:
             raise ValueError(f"vehicle parameters {a!r} and {b!r} must be equal (M_A symmetric), "
                              f"got {p[a]!r} and {p[b]!r}")
+    if p["gimbal_pitch_max"] > 1.5708:
+        raise ValueError("vehicle parameter 'gimbal_pitch_max' may not exceed pi/2 "
+                         "(beyond that the same direction is reached twice)")
     if p["thrust_min"] > p["thrust_max"]:
         raise ValueError(f"vehicle parameter 'thrust_min' ({p['thrust_min']}) exceeds 'thrust_max'")
     MA = added_mass_matrix(p)

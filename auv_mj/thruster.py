@@ -16,7 +16,8 @@ class Thruster:
         self.phys = physics
         p = physics.params
         self.tmin, self.tmax = p["thrust_min"], p["thrust_max"]
-        self.gmax, self.rate = p["gimbal_max"], p["gimbal_rate_max"]
+        self.gmax = (p["gimbal_yaw_max"], p["gimbal_pitch_max"])
+        self.rate = p["gimbal_rate_max"]
         self.setpoint = [0.0, 0.0]       # gimbal servo set-points (yaw, pitch), rad
         self._last = None                # the command last applied
 
@@ -26,7 +27,7 @@ class Thruster:
             self._last = cmd
             d.ctrl[idx.act_thrust] = min(self.tmax, max(self.tmin, cmd.thrust))
             self.phys.set_fins(cmd.fins)
-            self._targets = [min(self.gmax, max(-self.gmax, a)) for a in (cmd.gimbal_yaw, cmd.gimbal_pitch)]
+            self._targets = [min(g, max(-g, a)) for g, a in zip(self.gmax, (cmd.gimbal_yaw, cmd.gimbal_pitch))]
         step = self.rate * dt
         for k in (0, 1):                 # gimbal set-points slew toward the command
             sp = self.setpoint[k]

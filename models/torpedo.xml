@@ -27,8 +27,8 @@
       <position kp="1.6" kv="0.08" ctrlrange="-0.2373648 0.2373648"/>
     </default>
     <default class="gimbal">
-      <joint type="hinge" range="-0.36 0.36" armature="0.005"/>
-      <position kp="5" kv="0.3" ctrlrange="-0.3491 0.3491"/>
+      <joint type="hinge" range="-1.65 1.65" armature="0.005"/>
+      <position kp="5" kv="0.3" ctrlrange="-1.5708 1.5708"/>
     </default>
   </default>
 
@@ -80,7 +80,8 @@
 
       <!-- vectored thruster: yaw hinge, then pitch hinge, then the propeller; thrust along +x -->
       <body name="gimbal_yaw" pos="-0.72 0 0">
-        <joint name="gimbal_yaw" class="gimbal" axis="0 0 -1"/>
+        <!-- azimuthing: the yaw hinge turns continuously (auv_mj sets it from gimbal_yaw_max) -->
+        <joint name="gimbal_yaw" class="gimbal" axis="0 0 -1" limited="false"/>
         <inertial pos="0 0 0" mass="0.1" diaginertia="2e-5 2e-5 2e-5"/>
         <geom type="sphere" size="0.02" rgba="0.3 0.3 0.3 1"/>
         <body name="gimbal_pitch" pos="0 0 0">
@@ -102,7 +103,7 @@
     <!-- thrust (N) along the propeller axis, first-order lag of time constant thrust_tau -->
     <general name="thrust" site="thrust" gear="1 0 0 0 0 0" dyntype="filterexact" dynprm="0.1"
              gainprm="1" biasprm="0 0 0" ctrlrange="0 30"/>
-    <position name="gimbal_yaw" joint="gimbal_yaw" class="gimbal"/>
+    <position name="gimbal_yaw" joint="gimbal_yaw" class="gimbal" ctrllimited="false"/>
     <position name="gimbal_pitch" joint="gimbal_pitch" class="gimbal"/>
     <position name="rudder_upper" joint="rudder_upper" class="fin"/>
     <position name="rudder_lower" joint="rudder_lower" class="fin"/>

@@ -30,20 +30,20 @@ What this allocation does (per control period)
    current speed, not the (near-zero) ground speed. u_r is estimated without a flow sensor from
    the propulsion balance: at steady speed the thrust equals the drag |X_uu| u_r^2, so
    u_r_hat = max(|u_hat|, sqrt(|T_lowpassed| / |X_uu|)).
-4. Gimbal for the rest. Gimbal yaw makes the yaw moment the rudders cannot (it needs thrust:
-   N = -l T sin(a) cos(b)). Gimbal pitch does two jobs, blended by the way-on weight
-   w = clip((u_r_hat - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1):
-   - at low speed (w = 0) it makes the vertical force directly, Z = -T sin(b): the righting
-     moment keeps the hull level against the moment l Z that comes with it. (Pitching the hull
-     instead would first push the wrong way: a nose-up moment is a downward force at the tail.)
-   - with way on (w = 1) it makes the pitch moment the stern planes cannot (M = -l T sin(b)),
-     and the vertical force comes from the pitched hull (thrust and hull lift).
-5. Thrust. The projection of the commanded force on the hull axis (non-reversible: >= 0),
-   raised to what the gimbal needs (|T| sin(gimbal_max) must reach the lateral/vertical
-   component it is asked to make) but by at most `steer_thrust_max`: thrust spent on steering
-   alone pushes the vehicle along, which the position loop then has to take back. With a
-   reversible propeller the extra steering thrust takes the sign of the projection (the
-   gimbal angle follows the sign, so the moment keeps its sign).
+4. The thrust vector makes the rest. The thruster is azimuthing (gimbal yaw turns continuously,
+   pitch +-90 deg: any direction), so the force at the tail can be chosen freely,
+       f = (X, Y, Z) = (axial force wanted,  -N_rest / l,  (1 - w) Zb + w M_rest / l),
+   with N = -l Y and M = l Z the moments it makes about the CB. The lateral part is there for
+   the yaw moment (the only yaw authority at low speed, where the Munk moment makes the hull
+   turn broadside to the flow); the vertical part is the vertical force itself at low speed
+   (w = 0: the righting moment, 5.9 N m/rad, keeps the hull level against the moment l Z that
+   comes with it; pitching the hull instead would first push the wrong way) and the pitch
+   moment the stern planes cannot make with way on (w = 1), where the pitched hull carries
+   the vertical force. w = clip((u_r_hat - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1).
+5. Thrust along where the thruster points. The gimbal slews at most gimbal_rate_max, so the
+   thrust is f's projection on the direction the gimbal will have reached this period
+   (never negative for a one-way propeller): while the gimbal swings round, the thruster does
+   not push the wrong way. The yaw target is taken modulo 2 pi nearest to where the gimbal is.
 
 All inputs are measurements or estimates (attitude, rate, estimated surge speed) or what the
 controller itself commanded; no true state and no current is used.
@@ -64,25 +64,28 @@ def _f(default, doc: str, unit: str, **schema):
 
 @dataclass
 class AllocationGains:
-    heading_kp: float = _f(1.5, "heading PD: yaw moment per rad of heading error", "N m/rad",
+    heading_kp: float = _f(6.0, "heading PD: yaw moment per rad of heading error", "N m/rad",
                            min=0.0)
-    heading_kd: float = _f(4.0, "heading PD: yaw moment per rad/s of yaw rate", "N m s/rad",
+    heading_kd: float = _f(12.0, "heading PD: yaw moment per rad/s of yaw rate", "N m s/rad",
                            min=0.0)
     pitch_kp: float = _f(4.0, "pitch PD: pitch moment per rad of pitch error", "N m/rad",
                          min=0.0)
     pitch_kd: float = _f(4.0, "pitch PD: pitch moment per rad/s of pitch rate", "N m s/rad",
                          min=0.0)
     pitch_max: float = _f(0.4, "largest pitch target (with way on)", "rad", min=0.0, max=1.5)
-    force_deadband: float = _f(0.01, "below this (low-passed) horizontal force the heading "
-                               "target is held", "N", min=0.0)
-    target_tau: float = _f(2.0, "low-pass time constant of the force that sets the hull "
-                           "targets", "s", min=0.0)
-    end_tau: float = _f(20.0, "low-pass time constant of the force that decides which way along "
-                        "the force's line the hull faces (braking does not turn it round)", "s",
-                        min=0.0)
-    yaw_rate_max: float = _f(0.1, "largest yaw rate the heading loop asks for", "rad/s", min=0.0)
-    steer_thrust_max: float = _f(1.0, "most thrust spent on steering alone (beyond the force's "
-                                 "projection on the hull axis)", "N", min=0.0)
+    force_deadband: float = _f(0.03, "below this slowly low-passed horizontal force the base "
+                               "heading is held", "N", min=0.0)
+    target_tau: float = _f(2.0, "low-pass time constant of the force that sets the crab angle "
+                           "and the pitch target", "s", min=0.0)
+    end_tau: float = _f(30.0, "low-pass time constant of the force that sets the base heading "
+                        "(the persistent push: into the current)", "s", min=0.0)
+    base_rate_max: float = _f(0.05, "largest rate at which the base heading follows the persistent "
+                              "push", "rad/s", min=0.0)
+    crab_max: float = _f(0.5, "largest crab angle (yaw offset from the base heading) used for "
+                         "lateral corrections", "rad", min=0.0, max=1.5)
+    crab_speed_min: float = _f(0.1, "speed through the water assumed at least when sizing the crab "
+                               "angle (side force per rad grows with u_r^2)", "m/s", min=0.01)
+    yaw_rate_max: float = _f(0.3, "largest yaw rate the heading loop asks for", "rad/s", min=0.0)
     fin_speed_min: float = _f(0.05, "below this estimated speed through the water the fins are "
                               "left at zero", "m/s", min=0.0)
     way_speed_lo: float = _f(0.4, "speed through the water below which gimbal pitch makes the "
@@ -113,7 +116,11 @@ class VectoredThrustAllocation:
         self.reversible = params["thrust_min"] < 0
         self.restoring_pitch = params["zg"] * params["m"] * params["g"]   # N m per sin(theta)
         self.drag = max(abs(params["X_uu"]), 1e-6)   # kg/m: axial drag X = X_uu u|u|
-        self.sin_gmax = math.sin(params["gimbal_max"])
+        # side force per rad of crab per (m/s)^2: hull lift plus the tail force holding Munk
+        self.crab_coef = abs(params["Y_uv"]) + abs(params["N_uv"]) / self.lever
+        self.psi_base = None
+        self.gimbal_lim = (params["gimbal_yaw_max"], params["gimbal_pitch_max"])
+        self.gimbal_sp = [0.0, 0.0]             # where the gimbal servos are headed (predicted)
         self.psi_ref = None
         self.theta_ref = 0.0
         self.F_filt = None                      # low-passed commanded force (NED)
@@ -121,15 +128,17 @@ class VectoredThrustAllocation:
         self.T_filt = 0.0                       # low-passed applied thrust (N)
         self.u_r = 0.0                          # last estimate of the speed through the water
         self.way = 0.0                          # last way-on weight w
-        self.steer_sign = 1.0                   # sign of the thrust used for steering alone
+        self._Xb = 0.0                          # last force projection on the hull axis (N)
 
     def reset(self, psi0: float) -> None:
         self.psi_ref, self.theta_ref = float(psi0), 0.0
 
     def applied(self, thrust: float, dt: float) -> None:
-        """Tell the allocation the thrust actually commanded this period (after gating)."""
+        """Tell the allocation the thrust actually commanded this period (after gating). Only
+        the part that pushes along the hull balances drag, so only that part enters the
+        speed-through-water estimate."""
         k = dt / (self.g.speed_tau + dt)
-        self.T_filt += k * (thrust - self.T_filt)
+        self.T_filt += k * (min(abs(thrust), abs(self._Xb)) - self.T_filt)
 
     def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None) -> ActuatorCommand:
         """F_ned: wanted force (N, NED); attitude (phi, theta, psi); rate (p, q, r) body;
@@ -144,26 +153,33 @@ class VectoredThrustAllocation:
         # body-frame force (roll neglected: it stays small, CG below CB)
         Xb = Fn * cp * ct + Fe * sp * ct - Fd * st
         Zb = Fn * cp * st + Fe * sp * st + Fd * ct
+        self._Xb = Xb
         # speed through the water and the way-on weight
         u_r = max(abs(u_hat), math.sqrt(abs(self.T_filt) / self.drag))
         w = min(1.0, max(0.0, (u_r - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
         self.u_r, self.way = u_r, w
-        # 1. hull targets from the low-passed force: its line from the fast filter, the end the
-        #    hull faces from the slow one (a few seconds of braking must not turn the hull round:
-        #    the reversible propeller brakes, or without one the current does)
-        if self.F_filt is None:
-            self.F_filt = [Fn, Fe, Fd]
-            self.F_slow = [Fn, Fe]
+        # 1. heading target = base + crab. The base faces the persistent push (slow filter): in a
+        #    current, into the flow. Lateral corrections do not turn the hull toward them (a
+        #    lateral force of a few tenths of a newton against 0.07 N of drag would put it
+        #    broadside to the flow); they yaw it a little, by the crab angle whose side force
+        #    is the one wanted: hull lift Y_uv u_r^2 beta plus the tail force that holds the
+        #    Munk moment N_uv u_r^2 beta, both toward the nose side (ferry gliding).
+        if self.F_filt is None:      # start from nothing: the first forces are transients
+            self.F_filt = [0.0, 0.0, 0.0]
+            self.F_slow = [0.0, 0.0]
+            self.psi_base = psi
         k = dt / (g.target_tau + dt)
         self.F_filt = [f + k * (x - f) for f, x in zip(self.F_filt, (Fn, Fe, Fd))]
         k = dt / (g.end_tau + dt)
         self.F_slow = [f + k * (x - f) for f, x in zip(self.F_slow, (Fn, Fe))]
+        if math.hypot(*self.F_slow) > g.force_deadband:   # weathervane, at most base_rate_max
+            turn = float(wrap_angle(math.atan2(self.F_slow[1], self.F_slow[0]) - self.psi_base))
+            self.psi_base += _clip(turn, g.base_rate_max * dt)
         Gn, Ge, Gd = self.F_filt
         Gh = math.hypot(Gn, Ge)
-        if Gh > g.force_deadband:
-            if Gn * self.F_slow[0] + Ge * self.F_slow[1] < 0.0:
-                Gn, Ge, Gd = -Gn, -Ge, -Gd      # braking: keep facing the slow force
-            self.psi_ref = math.atan2(Ge, Gn)
+        F_perp = -Gn * math.sin(self.psi_base) + Ge * math.cos(self.psi_base)
+        crab_gain = self.crab_coef * max(u_r, g.crab_speed_min) ** 2      # N per rad of crab
+        self.psi_ref = self.psi_base + _clip(F_perp / crab_gain, g.crab_max)
         theta_f = math.atan2(-Gd, Gh) if math.hypot(Gh, Gd) > g.force_deadband else 0.0
         self.theta_ref = w * max(-g.pitch_max, min(g.pitch_max, theta_f))
         # 2. attitude moments (body FRD): N about z (yaw), M about y (pitch). Heading: a yaw
@@ -186,28 +202,41 @@ class VectoredThrustAllocation:
             dr = ds = 0.0
         N_rest = N_d - p["N_uudr"] * uu * dr
         M_rest = M_d - p["M_uuds"] * uu * ds
-        # 4./5. what the gimbal is asked for, as force components across the propeller axis:
-        #   lateral Y = -N_rest / l; vertical Z: low speed the force itself, way on the moment
-        Y_g = -N_rest / self.lever
-        Z_g = (1.0 - w) * Zb + w * (M_rest / self.lever)
-        # thrust: the projection on the hull axis, raised to what the gimbal needs
-        T = Xb if self.reversible else max(0.0, Xb)
-        need = min(g.steer_thrust_max, math.hypot(Y_g, Z_g) / self.sin_gmax)
-        if abs(T) < need:
-            # steering thrust. Its sign flips only when the projection alone is big enough to
-            # steer with: a sign that followed a near-zero, noisy projection would reverse the
-            # gimbal's moment every few periods, faster than the gimbal can slew round.
-            T = self.steer_sign * need
-        elif self.reversible:
-            self.steer_sign = 1.0 if T > 0 else -1.0
+        # 4. the force wanted at the tail (body FRD): axial, lateral for yaw, vertical
+        fx = Xb
+        fy = -N_rest / self.lever
+        fz = (1.0 - w) * Zb + w * (M_rest / self.lever)
+        F = math.sqrt(fx * fx + fy * fy + fz * fz)
+        sp = self.gimbal_sp
+        if F > 1e-9:
+            a_t = math.atan2(fy, fx)
+            b_t = math.asin(max(-1.0, min(1.0, -fz / F)))
+            # nearest equivalent yaw angle: a full turn away points the same way; with a
+            # reversible propeller half a turn away with the pitch mirrored points the opposite
+            # way and pushes the same with reversed thrust (the sign of T below follows), so a
+            # force that changes sides needs a thrust reversal, not a half-turn of the gimbal
+            period = math.pi if self.reversible else 2 * math.pi
+            n = round((sp[0] - a_t) / period)
+            a_t += period * n
+            if n % 2 and self.reversible:
+                b_t = -b_t
+            lim = self.gimbal_lim[0]
+            if abs(a_t) > lim:       # a limited yaw gimbal goes the other way round, or stops
+                other = a_t - math.copysign(period, a_t)
+                if abs(other) <= lim and self.reversible:
+                    b_t = -b_t
+                a_t = other if abs(other) <= lim else _clip(a_t, lim)
+            b_t = _clip(b_t, self.gimbal_lim[1])
+        else:
+            a_t, b_t = sp
+        # 5. where the gimbal will be after this period's slew, and the thrust along it
+        step = p["gimbal_rate_max"] * dt
+        for k, target in enumerate((a_t, b_t)):
+            sp[k] += max(-step, min(step, target - sp[k]))
+        a, b = sp
+        T = (fx * math.cos(a) * math.cos(b) + fy * math.sin(a) * math.cos(b) - fz * math.sin(b))
         T = max(p["thrust_min"], min(p["thrust_max"], T))
-        a = b = 0.0
-        if abs(T) > 1e-9:
-            s = self.sin_gmax
-            # thrust T (cos a cos b, sin a cos b, -sin b): Y = T sin a cos b, Z = -T sin b
-            b = math.asin(max(-s, min(s, -Z_g / T)))
-            a = math.asin(max(-s, min(s, Y_g / (T * math.cos(b)))))
-        return ActuatorCommand(T, a, b, (dr, dr, ds, ds))
+        return ActuatorCommand(T, a_t, b_t, (dr, dr, ds, ds))
 
 
 def _clip(x: float, lim: float) -> float:

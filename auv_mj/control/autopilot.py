@@ -49,9 +49,9 @@ class AutopilotConfig:
     kind: str = _f("probability_gain", "control law: probability_gain, backstepping (xi = 1) "
                    "or pid")
     rate: float = _f(20.0, "control rate (control period 1/rate)", "Hz")
-    H: float = _f(0.12, "high-gain parameter of observer and law (eq. 12, 26)", "1")
-    K1: float = _f(10.0, "observer shape: poles H * roots(s^2 + K1 s + K2)", "1")
-    K2: float = _f(25.0, "observer shape: poles H * roots(s^2 + K1 s + K2)", "1")
+    H: float = _f(0.07, "high-gain parameter of observer and law (eq. 12, 26)", "1")
+    K1: float = _f(20.0, "observer shape: poles H * roots(s^2 + K1 s + K2)", "1")
+    K2: float = _f(100.0, "observer shape: poles H * roots(s^2 + K1 s + K2)", "1")
     Cf: float = _f(0.1, "growth bound of f for the synthesis of b1, b2 (eq. 11)", "1")
     Cg: float = _f(0.1, "growth bound of g for the synthesis of b1, b2 (eq. 11)", "1")
     beta: float = _f(1.0, "1: eq. 26; >= 2: inverse-optimal law of eq. 32", "1")
@@ -65,7 +65,7 @@ class AutopilotConfig:
     pid_kp: float = _f(0.4, "PID proportional gain (acceleration per m of error)", "1/s^2")
     pid_ki: float = _f(0.01, "PID integral gain", "1/s^3")
     pid_kd: float = _f(1.2, "PID derivative gain (on the filtered measurement)", "1/s")
-    accel_max: float = _f(0.5, "limit of the commanded acceleration per earth axis", "m/s^2")
+    accel_max: float = _f(0.2, "limit of the commanded acceleration per earth axis", "m/s^2")
     allocation: AllocationGains = _f(None, "thrust/gimbal/fin allocation ([controller.allocation])",
                                      factory=AllocationGains)
 
@@ -119,9 +119,7 @@ class Autopilot:
         # the thruster's own limits, mirrored to predict what it will apply (for the observer)
         self._thrust_decay = math.exp(-self.period / params["thrust_tau"])
         self._thrust_mean = params["thrust_tau"] / self.period * (1.0 - self._thrust_decay)
-        self._slew = params["gimbal_rate_max"] * self.period
         self.thrust_state = 0.0           # predicted thrust (after the lag) at the period's start
-        self.gimbal_state = [0.0, 0.0]    # predicted gimbal servo set-points (after slew limit)
         self.u_applied = np.zeros(3)      # acceleration applied over the last period (error coords)
         self.n_steps = 0                  # control periods run
         self.n_saturated = 0              # ... of which saturated
@@ -169,10 +167,7 @@ class Autopilot:
         T_cmd = min(p["thrust_max"], max(p["thrust_min"], cmd.thrust))
         T_mean = T_cmd + (self.thrust_state - T_cmd) * self._thrust_mean
         self.thrust_state = T_cmd + (self.thrust_state - T_cmd) * self._thrust_decay
-        gs = self.gimbal_state
-        for i, target in enumerate((cmd.gimbal_yaw, cmd.gimbal_pitch)):
-            gs[i] += min(self._slew, max(-self._slew, target - gs[i]))
-        a_, b_ = gs
+        a_, b_ = self.alloc.gimbal_sp      # where the gimbal gets to this period (slew-limited)
         cb = math.cos(b_)
         F_thr = R @ np.array([T_mean * math.cos(a_) * cb, T_mean * math.sin(a_) * cb,
                               -T_mean * math.sin(b_)]) - self._ff
