@@ -24,10 +24,9 @@ from typing import Mapping
 
 import mujoco
 import numpy as np
-from scipy.linalg.lapack import dposv as _dposv
 
 from .frames import euler_to_quat, quat_flip, quat_to_euler
-from .hydro import EFFECTS, AddedMass, FlowState, OceanCurrent
+from .hydro import EFFECTS, AddedMass, FlowState, OceanCurrent, fused
 from .model import build_model, indices
 
 INTEGRATORS = ("implicitfast", "euler", "rk4")
@@ -65,14 +64,25 @@ class VehiclePhysics:
         self.flow = FlowState()
         nv = m.nv
         self._M = np.zeros((nv, nv))
-        self._diag = np.diag_indices(nv)
-        if self.added_mass is not None:     # M_A in MuJoCo's FLU hull axes: T6 M_A T6
-            self._T6 = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
-            self._MA_flu = self._T6[:, None] * self.added_mass.matrix * self._T6[None, :]
-            self._B = np.eye(6)
+        self._rhs = np.zeros(nv)
+        self._bw = np.zeros(6)
+        # what the fused kernel needs: switches, coefficient vectors, M_A in FRD and FLU axes
+        by_name = {e.name: e for e in self.effects}
+        self._on = np.array([n in by_name for n in ("damping", "lift", "restoring")], dtype=np.bool_)
+        self._c_damp, self._c_lift, self._c_rest = (
+            by_name[n].c if n in by_name else np.zeros(1) for n in ("damping", "lift", "restoring"))
+        am = self.added_mass
+        self._am_mode = (fused.AM_OFF if am is None else
+                         fused.AM_EXACT if am.mode == "exact" else fused.AM_LAGGED)
+        self._c_am = am.c if am is not None else np.zeros(10)
+        self._MA = am.matrix if am is not None else np.zeros((6, 6))
+        T6 = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
+        self._MA_flu = T6[:, None] * self._MA * T6[None, :]
+        self._fin_adr = np.array(self.idx.fin_qpos, dtype=np.int64)
         self._implicit = self._implicit_diagonal()
         self._nudot_r_prev = np.zeros(6)    # for the (deliberately wrong) lagged mode
         self._hydro = np.zeros(6)           # last applied hydrodynamic wrench, FRD
+        self._bind_kernel_args()
         self.reset()
 
     # --- setup ------------------------------------------------------------------------------
@@ -129,17 +139,8 @@ class VehiclePhysics:
         mujoco.mj_step1(m, d)
         self._apply_hydro(vc)
         mujoco.mj_step2(m, d)
-        if self.added_mass is not None and self.added_mass.mode == "lagged":
-            self._nudot_r_prev = self._body_accel_r()
-
-    def _body_accel_r(self) -> np.ndarray:
-        """nu_r_dot = J qacc + c of the step just taken (xmat and flow are still its own)."""
-        d, s = self.data, self.flow
-        R = d.xmat[self.idx.hull].reshape(3, 3)
-        a = d.qacc
-        lin = _T @ (R.T @ a[0:3])
-        return np.array([lin[0] - (s.q * s.wr - s.r * s.vr), lin[1] - (s.r * s.ur - s.p * s.wr),
-                         lin[2] - (s.p * s.vr - s.q * s.ur), a[3], -a[4], -a[5]])
+        if self._am_mode == fused.AM_LAGGED:   # xmat and the flow state are still this step's
+            fused.lagged_accel(d.xmat[self.idx.hull], d.qacc, self.flow.a, self._nudot_r_prev)
 
     def _forward(self, vc) -> None:
         """Forward dynamics with the plugins at the present state (for RK4 stages)."""
@@ -172,72 +173,24 @@ class VehiclePhysics:
         d.time += h
 
     def _apply_hydro(self, vc) -> None:
-        """Evaluate every effect at the present state and write the wrench into qfrc_applied."""
-        d, idx, s = self.data, self.idx, self.flow
-        # plain floats: this runs every step, and numpy scalar access costs more than the math
-        R = d.xmat[idx.hull].tolist()             # MuJoCo hull -> world, row-major
-        vx, vy, vz, wx, wy, wz = d.qvel[0:6].tolist()
-        # body velocity, MuJoCo FLU (R^T v), then FRD (negate y, z)
-        s.u = R[0] * vx + R[3] * vy + R[6] * vz
-        s.v = -(R[1] * vx + R[4] * vy + R[7] * vz)
-        s.w = -(R[2] * vx + R[5] * vy + R[8] * vz)
-        s.p, s.q, s.r = wx, -wy, -wz
-        # body FRD -> NED rotation: T R T
-        Rn = (R[0], -R[1], -R[2], -R[3], R[4], R[5], -R[6], R[7], R[8])
-        s.R = Rn
-        cx, cy, cz = vc.tolist()
-        s.ur = s.u - (Rn[0] * cx + Rn[3] * cy + Rn[6] * cz)
-        s.vr = s.v - (Rn[1] * cx + Rn[4] * cy + Rn[7] * cz)
-        s.wr = s.w - (Rn[2] * cx + Rn[5] * cy + Rn[8] * cz)
-        qp = d.qpos
-        f = idx.fin_qpos
-        s.delta_r = 0.5 * (qp[f[0]] + qp[f[1]]).item()
-        s.delta_s = 0.5 * (qp[f[2]] + qp[f[3]]).item()
-        s.t = d.time
+        """Evaluate every effect at the present state and write the wrench into qfrc_applied
+        (one compiled call: auv_mj/hydro/fused.py)."""
+        m, d = self.model, self.data
+        if self._am_mode == fused.AM_EXACT:
+            mujoco.mj_fwdActuation(m, d)
+            mujoco.mj_fullM(m, d, self._M)
+        self._bw[:] = self.body_wrench
+        if not fused.hydro_step(*self._args_pos, vc, d.time, *self._args_rest):
+            raise FloatingPointError("mass matrix with added mass is not positive definite")
 
-        bw = self.body_wrench
-        out = list(bw)
-        for effect in self.effects:
-            effect.add_wrench(s, out)
-        am = self.added_mass
-        if am is not None:
-            am.add_wrench(s, out)
-            tau_in = self._inertial(out) if am.mode == "exact" else -(am.matrix @ self._nudot_r_prev)
-            out = [a + b for a, b in zip(out, tau_in.tolist())]
-        self._hydro[:] = out
-        self._hydro -= bw
-        F0, F1, F2 = out[0], -out[1], -out[2]        # FLU
-        qf = d.qfrc_applied
-        qf[0:6] = (R[0] * F0 + R[1] * F1 + R[2] * F2,
-                   R[3] * F0 + R[4] * F1 + R[5] * F2,
-                   R[6] * F0 + R[7] * F1 + R[8] * F2,
-                   out[3], -out[4], -out[5])
-
-    def _inertial(self, wrench) -> np.ndarray:
-        """The added-mass inertial wrench -M_A nu_r_dot for this step (module docstring).
-
-        Solves (M_eff + J^T M_A J) qacc = f - J^T M_A c by Cholesky. With B = blockdiag(R, I)
-        and M_A' = T6 M_A T6 (M_A in MuJoCo's FLU hull axes), J = T6 B^T on the free joint's
-        dofs, so J^T M_A J = B M_A' B^T: two 6x6 products a step."""
-        m, d, s = self.model, self.data, self.flow
-        mujoco.mj_fwdActuation(m, d)
-        B = self._B
-        B[0:3, 0:3] = self.data.xmat[self.idx.hull].reshape(3, 3)
-        A = self._M
-        mujoco.mj_fullM(m, d, A)
-        A[self._diag] += self._implicit
-        A[0:6, 0:6] += B @ self._MA_flu @ B.T
-        # c = [-w x v_r; 0] (FRD); -J^T M_A c and the other wrenches as generalised forces
-        p, q, r, ur, vr, wr = s.p, s.q, s.r, s.ur, s.vr, s.wr
-        c = np.array((r * vr - q * wr, p * wr - r * ur, q * ur - p * vr, 0.0, 0.0, 0.0))
-        rhs = d.qfrc_passive + d.qfrc_actuator - d.qfrc_bias
-        rhs[0:6] += B @ (self._T6 * (np.array(wrench) - self.added_mass.matrix @ c))
-        _, qacc, info = _dposv(A, rhs, lower=0, overwrite_a=1, overwrite_b=1)
-        if info != 0:
-            raise FloatingPointError(f"mass matrix with added mass not positive definite (dposv info {info})")
-        nudot_r = self._T6 * (B.T @ qacc[0:6]) + c
-        self._nudot_r_prev = nudot_r
-        return -(self.added_mass.matrix @ nudot_r)
+    def _bind_kernel_args(self) -> None:
+        """The kernel's array arguments, bound once: MuJoCo's arrays are views of fixed buffers."""
+        d = self.data
+        self._args_pos = (d.xmat[self.idx.hull], d.qvel, d.qpos, self._fin_adr)
+        self._args_rest = (self._bw, self._on, self._c_damp, self._c_lift, self._c_rest, self._c_am,
+                           self._am_mode, self._MA, self._MA_flu, self._M, self._implicit,
+                           d.qfrc_passive, d.qfrc_actuator, d.qfrc_bias, self._nudot_r_prev,
+                           self.flow.a, self._hydro, self._rhs, d.qfrc_applied)
 
     # --- state at the marine interface ------------------------------------------------------
     @property

@@ -116,6 +116,7 @@ class Simulation:
         self.row = 0
         self.k = 0
         self._observed = -1
+        self._next_event = 0            # the next step at which a sensor or the log is due
         # what the controller last reported, for the log
         self.est = np.full(6, np.nan)
         self.xi, self.P, self.saturated = 1.0, 1.0, 0.0
@@ -137,15 +138,19 @@ class Simulation:
 
     def observe(self) -> None:
         """Sensors and log at the present step (once per step; a no-op when repeated)."""
-        if self._observed == self.k or self.diverged:
-            return
-        self._observed = k = self.k
+        k = self.k
+        if k < self._next_event or self._observed == k or self.diverged:
+            return                      # most steps: nothing is due
+        self._observed = k
         t = k * self.dt
         phys, sensors = self.phys, self.sensors
         logging = k % self.n_log == 0
         if logging or t + 1e-12 >= sensors.next_due:
             eta, nu = phys.eta(), phys.nu()
             sensors.update(t, eta, nu)
+        next_log = (k // self.n_log + 1) * self.n_log
+        next_sensor = math.ceil((sensors.next_due - 1e-12) / self.dt)
+        self._next_event = min(next_log, next_sensor)
         if not logging:
             return
         d, idx = phys.data, phys.idx

@@ -28,6 +28,8 @@ class Thruster:
             d.ctrl[idx.act_thrust] = min(self.tmax, max(self.tmin, cmd.thrust))
             self.phys.set_fins(cmd.fins)
             self._targets = [min(g, max(-g, a)) for g, a in zip(self.gmax, (cmd.gimbal_yaw, cmd.gimbal_pitch))]
+        if self.setpoint == self._targets:
+            return
         step = self.rate * dt
         for k in (0, 1):                 # gimbal set-points slew toward the command
             sp = self.setpoint[k]

@@ -53,9 +53,9 @@ def wrench(effect, **vel):
     s = FlowState()
     for k, v in vel.items():
         setattr(s, k, v)
-    out = [0.0] * 6
+    out = np.zeros(6)
     effect.add_wrench(s, out)
-    return np.array(out)
+    return out
 
 
 def product_coefficient(effects, axis, a, b):

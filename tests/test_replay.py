@@ -72,9 +72,8 @@ def test_a_changed_damping_coefficient_fails_the_golden_replay_naming_the_variab
 
     def edited(self, params):            # as if X_uu had been edited in the code
         original(self, params)
-        q = list(self._quad)
-        q[0] *= 1.1
-        self._quad = tuple(q)
+        self.c = self.c.copy()
+        self.c[0] *= 1.1                 # X_uu
 
     monkeypatch.setattr(damping.Damping, "__init__", edited)
     report = replay.replay(GOLDEN / "open_loop.rrd", tol=GOLDEN_TOL)

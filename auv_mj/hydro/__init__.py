@@ -1,4 +1,4 @@
-"""Hydrodynamic plugins, one module per effect, all behind `base.Effect`.
+"""Hydrodynamic plugins, one module per effect, all behind `base.Effect` (one compiled kernel each).
 
 EFFECTS maps the switch name (as in `Vehicle(effects={...})`) to its class. The ocean current
 (current.py) is not a wrench of its own: it sets the relative velocity every effect sees.
@@ -6,6 +6,7 @@ EFFECTS maps the switch name (as in `Vehicle(effects={...})`) to its class. The 
 
 from __future__ import annotations
 
+from . import fused
 from .added_mass import AddedMass
 from .base import Effect, FlowState
 from .current import OceanCurrent

@@ -10,13 +10,35 @@ couplings), which fixes the sparsity written out below.
 from __future__ import annotations
 
 from ..params import added_mass_matrix
-from .base import Effect, FlowState
+import numpy as np
+
+from ..jit import njit
+from .base import P, Q, R, UR, VR, WR, Effect
 
 MODES = ("exact", "lagged")
 
 
+@njit
+def coriolis_kernel(c, s, out):
+    Xu, Yv, Yr, Zw, Zq, Kp, Mw, Mq, Nv, Nr = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9]
+    ur, vr, wr, p, q, r = s[UR], s[VR], s[WR], s[P], s[Q], s[R]
+    a1 = Xu * ur
+    a2 = Yv * vr + Yr * r
+    a3 = Zw * wr + Zq * q
+    b1 = Kp * p
+    b2 = Mw * wr + Mq * q
+    b3 = Nv * vr + Nr * r
+    out[0] += a2 * r - a3 * q
+    out[1] += a3 * p - a1 * r
+    out[2] += a1 * q - a2 * p
+    out[3] += a2 * wr - a3 * vr + b2 * r - b3 * q
+    out[4] += a3 * ur - a1 * wr + b3 * p - b1 * r
+    out[5] += a1 * vr - a2 * ur + b1 * q - b2 * p
+
+
 class AddedMass(Effect):
     name = "added_mass"
+    kernel = staticmethod(coriolis_kernel)
 
     def __init__(self, params, mode: str = "exact"):
         super().__init__(params)
@@ -27,21 +49,5 @@ class AddedMass(Effect):
         self.mode = mode
         self.matrix = added_mass_matrix(params)
         M = self.matrix
-        self._c = (M[0, 0], M[1, 1], M[1, 5], M[2, 2], M[2, 4], M[3, 3], M[4, 2], M[4, 4],
-                   M[5, 1], M[5, 5])
-
-    def add_wrench(self, s: FlowState, out: list) -> None:
-        Xu, Yv, Yr, Zw, Zq, Kp, Mw, Mq, Nv, Nr = self._c
-        ur, vr, wr, p, q, r = s.ur, s.vr, s.wr, s.p, s.q, s.r
-        a1 = Xu * ur
-        a2 = Yv * vr + Yr * r
-        a3 = Zw * wr + Zq * q
-        b1 = Kp * p
-        b2 = Mw * wr + Mq * q
-        b3 = Nv * vr + Nr * r
-        out[0] += a2 * r - a3 * q
-        out[1] += a3 * p - a1 * r
-        out[2] += a1 * q - a2 * p
-        out[3] += a2 * wr - a3 * vr + b2 * r - b3 * q
-        out[4] += a3 * ur - a1 * wr + b3 * p - b1 * r
-        out[5] += a1 * vr - a2 * ur + b1 * q - b2 * p
+        self.c = np.array([M[0, 0], M[1, 1], M[1, 5], M[2, 2], M[2, 4], M[3, 3], M[4, 2], M[4, 4],
+                           M[5, 1], M[5, 5]])

@@ -1,42 +1,69 @@
 """The one interface every hydrodynamic effect implements.
 
-Each physics step the vehicle builds one `FlowState` (body velocities in FRD, relative to the
-water where it matters) and asks each enabled effect to add its body-frame wrench
-[X, Y, Z, K, M, N] (N, N m; FRD, about the CB) into a shared 6-list. Plain floats on purpose:
-a step evaluates a few hundred products, and tiny numpy calls would cost more than the physics.
+Each physics step the vehicle fills one flow-state vector `s` (body velocities in FRD,
+relative to the water where it matters; layout below) and each enabled effect adds its
+body-frame wrench [X, Y, Z, K, M, N] (N, N m; FRD, about the CB) into a shared 6-vector.
+Every effect is a pure-arithmetic kernel `kernel(c, s, out)` over its coefficient vector `c`
+(computed once from the parameter table), compiled with numba (auv_mj/jit.py): the same
+function serves the `Effect.add_wrench` API and the fused per-step evaluation in physics.py.
 """
 
 from __future__ import annotations
 
 from typing import Mapping
 
+import numpy as np
+
+# flow-state layout: index of each quantity in s
+U, V, W, P, Q, R, UR, VR, WR = range(9)       # absolute body velocity; linear part relative to water
+R0 = 9                                         # body -> NED rotation, row-major, s[9:18]
+DELTA_R, DELTA_S, TIME = 18, 19, 20            # mean rudder, mean stern plane (rad); time (s)
+FLOW_SIZE = 21
+_NAMES = {"u": U, "v": V, "w": W, "p": P, "q": Q, "r": R, "ur": UR, "vr": VR, "wr": WR,
+          "delta_r": DELTA_R, "delta_s": DELTA_S, "t": TIME}
+
 
 class FlowState:
-    """What an effect may look at, for one step. Angles in rad, velocities in m/s and rad/s.
+    """A named view of the flow-state vector (for tests and user code; the step uses `a`).
 
     u, v, w, p, q, r  absolute body velocity (FRD)
     ur, vr, wr        body linear velocity relative to the water (the current is irrotational,
                       so the relative angular velocity is p, q, r)
-    R                 body -> NED rotation, row-major 9-tuple
-    delta_r, delta_s  mean rudder and mean stern-plane deflection
-    t                 simulation time (s)
+    R                 body -> NED rotation (3, 3)
+    delta_r, delta_s  mean rudder and mean stern-plane deflection (rad); t time (s)
     """
 
-    __slots__ = ("u", "v", "w", "p", "q", "r", "ur", "vr", "wr", "R", "delta_r", "delta_s", "t")
+    __slots__ = ("a",)
 
-    def __init__(self):
-        for name in self.__slots__:
-            setattr(self, name, 0.0)
-        self.R = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    def __init__(self, a: np.ndarray | None = None):
+        if a is None:
+            a = np.zeros(FLOW_SIZE)
+            a[R0:R0 + 9] = np.eye(3).ravel()
+        object.__setattr__(self, "a", a)
+
+    def __getattr__(self, name):
+        if name == "R":
+            return self.a[R0:R0 + 9].reshape(3, 3)
+        return float(self.a[_NAMES[name]])
+
+    def __setattr__(self, name, value):
+        if name == "R":
+            self.a[R0:R0 + 9] = np.asarray(value, dtype=float).ravel()
+        else:
+            self.a[_NAMES[name]] = value
 
 
 class Effect:
-    """Base class: a named, parameterised contributor of a body wrench."""
+    """Base class: a named, parameterised contributor of a body wrench.
+
+    Subclasses set `name`, compute `self.c` (coefficients) in __init__ and set `kernel`."""
 
     name = "effect"
+    kernel = None                               # kernel(c, s, out), see module docstring
 
     def __init__(self, params: Mapping[str, float]):
         self.params = params
+        self.c = np.zeros(0)
 
-    def add_wrench(self, s: FlowState, out: list) -> None:  # pragma: no cover - interface
-        raise NotImplementedError
+    def add_wrench(self, s: FlowState, out: np.ndarray) -> None:
+        type(self).kernel(self.c, s.a, out)

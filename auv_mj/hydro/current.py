@@ -13,7 +13,17 @@ import math
 
 import numpy as np
 
+from ..jit import njit
+
 KINDS = ("none", "constant", "gauss_markov", "wiener")
+
+
+@njit
+def _advance(v, mean, a, scale, n, limit):
+    """v <- clip(mean + a (v - mean) + scale n, +-limit), in place (a = 1, mean = v: Wiener)."""
+    for i in range(3):
+        x = mean[i] + a * (v[i] - mean[i]) + scale[i] * n[i]
+        v[i] = min(limit, max(-limit, x))
 
 
 class OceanCurrent:
@@ -62,8 +72,7 @@ class OceanCurrent:
             self._normals = list(self.rng.standard_normal((1024, 3)))[::-1]
         n = self._normals.pop()
         if self.kind == "gauss_markov":
-            v = self.mean + a * (self.velocity - self.mean) + self._gm_scale * n
+            _advance(self.velocity, self.mean, a, self._gm_scale, n, self.limit)
         else:
-            v = self.velocity + self._w_scale * n
-        self.velocity = np.clip(v, -self.limit, self.limit)
+            _advance(self.velocity, self.velocity, 1.0, self._w_scale, n, self.limit)
         return self.velocity

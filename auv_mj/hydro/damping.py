@@ -3,28 +3,31 @@ Prestero's cross terms, plus optional linear terms (zero for REMUS)."""
 
 from __future__ import annotations
 
-from .base import Effect, FlowState
+import numpy as np
+
+from ..jit import njit
+from .base import P, Q, R, UR, VR, WR, Effect
+
+
+@njit
+def damping_kernel(c, s, out):
+    ur, vr, wr, p, q, r = s[UR], s[VR], s[WR], s[P], s[Q], s[R]
+    uu, vv, ww = ur * abs(ur), vr * abs(vr), wr * abs(wr)
+    pp, qq, rr = p * abs(p), q * abs(q), r * abs(r)
+    out[0] += c[0] * uu + c[10] * ur
+    out[1] += c[1] * vv + c[2] * rr + c[11] * vr
+    out[2] += c[3] * ww + c[4] * qq + c[12] * wr
+    out[3] += c[5] * pp + c[13] * p
+    out[4] += c[6] * ww + c[7] * qq + c[14] * q
+    out[5] += c[8] * vv + c[9] * rr + c[15] * r
 
 
 class Damping(Effect):
     name = "damping"
+    kernel = staticmethod(damping_kernel)
 
     def __init__(self, params):
         super().__init__(params)
-        P = params
-        self._quad = (P["X_uu"], P["Y_vv"], P["Y_rr"], P["Z_ww"], P["Z_qq"], P["K_pp"],
-                      P["M_ww"], P["M_qq"], P["N_vv"], P["N_rr"])
-        self._lin = (P["X_u"], P["Y_v"], P["Z_w"], P["K_p"], P["M_q"], P["N_r"])
-
-    def add_wrench(self, s: FlowState, out: list) -> None:
-        Xuu, Yvv, Yrr, Zww, Zqq, Kpp, Mww, Mqq, Nvv, Nrr = self._quad
-        Xu, Yv, Zw, Kp, Mq, Nr = self._lin
-        ur, vr, wr, p, q, r = s.ur, s.vr, s.wr, s.p, s.q, s.r
-        uu, vv, ww = ur * abs(ur), vr * abs(vr), wr * abs(wr)
-        pp, qq, rr = p * abs(p), q * abs(q), r * abs(r)
-        out[0] += Xuu * uu + Xu * ur
-        out[1] += Yvv * vv + Yrr * rr + Yv * vr
-        out[2] += Zww * ww + Zqq * qq + Zw * wr
-        out[3] += Kpp * pp + Kp * p
-        out[4] += Mww * ww + Mqq * qq + Mq * q
-        out[5] += Nvv * vv + Nrr * rr + Nr * r
+        self.c = np.array([params[k] for k in (
+            "X_uu", "Y_vv", "Y_rr", "Z_ww", "Z_qq", "K_pp", "M_ww", "M_qq", "N_vv", "N_rr",
+            "X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")])

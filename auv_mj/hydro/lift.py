@@ -20,7 +20,10 @@ from __future__ import annotations
 
 from typing import Mapping
 
-from .base import Effect, FlowState
+import numpy as np
+
+from ..jit import njit
+from .base import DELTA_R, DELTA_S, Q, R, UR, VR, WR, Effect
 
 
 def remainders(P: Mapping[str, float]) -> dict[str, float]:
@@ -37,22 +40,24 @@ def remainders(P: Mapping[str, float]) -> dict[str, float]:
     }
 
 
+@njit
+def lift_kernel(c, s, out):
+    ur, vr, wr, q, r = s[UR], s[VR], s[WR], s[Q], s[R]
+    uu = ur * ur
+    dr, ds = s[DELTA_R], s[DELTA_S]
+    out[1] += c[0] * ur * vr + c[1] * ur * r + c[8] * uu * dr
+    out[2] += c[2] * ur * wr + c[3] * ur * q + c[9] * uu * ds
+    out[4] += c[4] * ur * wr + c[5] * ur * q + c[10] * uu * ds
+    out[5] += c[6] * ur * vr + c[7] * ur * r + c[11] * uu * dr
+
+
 class Lift(Effect):
     name = "lift"
+    kernel = staticmethod(lift_kernel)
 
     def __init__(self, params):
         super().__init__(params)
         c = remainders(params)
-        self._c = (c["Y_uv"], c["Y_ur"], c["Z_uw"], c["Z_uq"], c["M_uw"], c["M_uq"],
-                   c["N_uv"], c["N_ur"], params["Y_uudr"], params["Z_uuds"], params["M_uuds"],
-                   params["N_uudr"])
-
-    def add_wrench(self, s: FlowState, out: list) -> None:
-        Yuv, Yur, Zuw, Zuq, Muw, Muq, Nuv, Nur, Ydr, Zds, Mds, Ndr = self._c
-        ur, vr, wr, q, r = s.ur, s.vr, s.wr, s.q, s.r
-        uu = ur * ur
-        dr, ds = s.delta_r, s.delta_s
-        out[1] += Yuv * ur * vr + Yur * ur * r + Ydr * uu * dr
-        out[2] += Zuw * ur * wr + Zuq * ur * q + Zds * uu * ds
-        out[4] += Muw * ur * wr + Muq * ur * q + Mds * uu * ds
-        out[5] += Nuv * ur * vr + Nur * ur * r + Ndr * uu * dr
+        self.c = np.array([c["Y_uv"], c["Y_ur"], c["Z_uw"], c["Z_uq"], c["M_uw"], c["M_uq"],
+                           c["N_uv"], c["N_ur"], params["Y_uudr"], params["Z_uuds"],
+                           params["M_uuds"], params["N_uudr"]])

@@ -7,21 +7,27 @@ This effect adds the buoyancy B = m g + (B - W), up in NED, at the body origin (
 
 from __future__ import annotations
 
-from .base import Effect, FlowState
+import numpy as np
+
+from ..jit import njit
+from .base import R0, Effect
+
+
+@njit
+def restoring_kernel(c, s, out):
+    # NED force (0, 0, -B) in the body frame: R^T (0, 0, -B) = -B * (third row of R)^T
+    B = c[0]
+    out[0] -= B * s[R0 + 6]
+    out[1] -= B * s[R0 + 7]
+    out[2] -= B * s[R0 + 8]
 
 
 class Restoring(Effect):
     name = "restoring"
     uses_gravity = True
+    kernel = staticmethod(restoring_kernel)
 
     def __init__(self, params):
         super().__init__(params)
         self.buoyancy = params["m"] * params["g"] + params["B_minus_W"]
-
-    def add_wrench(self, s: FlowState, out: list) -> None:
-        R = s.R
-        B = self.buoyancy
-        # NED force (0, 0, -B) in the body frame: R^T (0, 0, -B) = -B * (third row of R)^T
-        out[0] -= B * R[6]
-        out[1] -= B * R[7]
-        out[2] -= B * R[8]
+        self.c = np.array([self.buoyancy])
