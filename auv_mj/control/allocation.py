@@ -28,8 +28,11 @@ What this allocation does (per control period)
 3. Fins first. Rudders and stern planes give N = N_uudr u_r^2 dr, M = M_uuds u_r^2 ds; they act
    on the speed through the water u_r, which for a vehicle holding station in a current is the
    current speed, not the (near-zero) ground speed. u_r is estimated without a flow sensor from
-   the propulsion balance: at steady speed the thrust equals the drag |X_uu| u_r^2, so
-   u_r_hat = max(|u_hat|, sqrt(|T_lowpassed| / |X_uu|)).
+   the propulsion balance: on average the axial thrust T cos(a) cos(b) (signed: braking counts
+   negative) equals the drag |X_uu| u_r^2, so u_r_hat = max(|u_hat|, sqrt(|<T_axial>| / |X_uu|)).
+   (The low-passed |T| over-estimates it badly in station keeping: there the thrust swings both
+   ways around a mean of a few hundredths of a newton, and u_r_hat came out 0.4-0.6 m/s in a
+   0.2 m/s current, so crab angles and fin angles were sized 4-9x too small.)
 4. The thrust vector makes the rest. The thruster is azimuthing (gimbal yaw turns continuously,
    pitch +-90 deg: any direction), so the force at the tail can be chosen freely,
        f = (X, Y, Z) = (axial force wanted,  -N_rest / l,  (1 - w) Zb + w M_rest / l),
@@ -64,9 +67,9 @@ def _f(default, doc: str, unit: str, **schema):
 
 @dataclass
 class AllocationGains:
-    heading_kp: float = _f(6.0, "heading PD: yaw moment per rad of heading error", "N m/rad",
+    heading_kp: float = _f(12.0, "heading PD: yaw moment per rad of heading error", "N m/rad",
                            min=0.0)
-    heading_kd: float = _f(12.0, "heading PD: yaw moment per rad/s of yaw rate", "N m s/rad",
+    heading_kd: float = _f(16.0, "heading PD: yaw moment per rad/s of yaw rate", "N m s/rad",
                            min=0.0)
     pitch_kp: float = _f(4.0, "pitch PD: pitch moment per rad of pitch error", "N m/rad",
                          min=0.0)
@@ -134,11 +137,12 @@ class VectoredThrustAllocation:
         self.psi_ref, self.theta_ref = float(psi0), 0.0
 
     def applied(self, thrust: float, dt: float) -> None:
-        """Tell the allocation the thrust actually commanded this period (after gating). Only
-        the part that pushes along the hull balances drag, so only that part enters the
-        speed-through-water estimate."""
+        """Tell the allocation the thrust actually commanded this period (after gating). Its
+        signed component along the hull (where the gimbal points) balances the drag on average,
+        so that component's low-pass gives the speed-through-water estimate."""
         k = dt / (self.g.speed_tau + dt)
-        self.T_filt += k * (min(abs(thrust), abs(self._Xb)) - self.T_filt)
+        a, b = self.gimbal_sp
+        self.T_filt += k * (thrust * math.cos(a) * math.cos(b) - self.T_filt)
 
     def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None) -> ActuatorCommand:
         """F_ned: wanted force (N, NED); attitude (phi, theta, psi); rate (p, q, r) body;

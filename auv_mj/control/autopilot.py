@@ -62,9 +62,10 @@ class AutopilotConfig:
                           "s, 1", factory=list, kind="rows", length=2)
     P_range: list = _f(None, "[P1, P2]: P drawn uniformly per control period (empty: constant P)",
                        "1", factory=list)
-    pid_kp: float = _f(0.4, "PID proportional gain (acceleration per m of error)", "1/s^2")
-    pid_ki: float = _f(0.01, "PID integral gain", "1/s^3")
-    pid_kd: float = _f(1.2, "PID derivative gain (on the filtered measurement)", "1/s")
+    pid_kp: float = _f(0.15, "PID proportional gain (acceleration per m of error)", "1/s^2")
+    pid_ki: float = _f(0.005, "PID integral gain", "1/s^3")
+    pid_kd: float = _f(1.0, "PID derivative gain (on the filtered measurement)", "1/s")
+    pid_tau: float = _f(2.0, "PID derivative filter time constant", "s", min=0.0)
     accel_max: float = _f(0.2, "limit of the commanded acceleration per earth axis", "m/s^2")
     allocation: AllocationGains = _f(None, "thrust/gimbal/fin allocation ([controller.allocation])",
                                      factory=AllocationGains)
@@ -110,7 +111,7 @@ class Autopilot:
             else:
                 sched = ConstantP(c.P)
             self.gate = ProbabilityGain(c.K0, c.Ku, sched, self.period, rng, xi_shape=())
-        self.pid = PID(c.pid_kp, c.pid_ki, c.pid_kd, u_max=c.accel_max, derivative_tau=0.5)
+        self.pid = PID(c.pid_kp, c.pid_ki, c.pid_kd, u_max=c.accel_max, derivative_tau=c.pid_tau)
         self.alloc = VectoredThrustAllocation(params, c.allocation)
         self.M_body = np.diag([params["m"] - params["X_udot"], params["m"] - params["Y_vdot"],
                                params["m"] - params["Z_wdot"]])
