@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .frames import wrap_angle  # noqa: E402
 from .recording import columns_of  # noqa: E402
 
 
@@ -52,7 +53,7 @@ def write(out: Path, result) -> list[Path]:
     axes[0].plot(t, c["thrust"], "k", lw=1.0, label="produced")
     axes[0].set(ylabel="thrust (N)")
     axes[0].legend(fontsize=8)
-    axes[1].plot(t, c["gimbal_yaw"], lw=0.8, label="gimbal yaw")
+    axes[1].plot(t, wrap_angle(c["gimbal_yaw"]), lw=0.8, label="gimbal yaw (wrapped)")
     axes[1].plot(t, c["gimbal_pitch"], lw=0.8, label="gimbal pitch")
     axes[1].plot(t, 0.5 * (c["rudder_upper"] + c["rudder_lower"]), lw=0.8, label="rudder (mean)")
     axes[1].plot(t, 0.5 * (c["plane_port"] + c["plane_starboard"]), lw=0.8, label="planes (mean)")

@@ -35,6 +35,9 @@ def run_metrics(log, sc, *, thrust_impulse, thrust_energy, on_time, saturation_f
         "rms_position_error_m": float(math.sqrt(np.mean(e ** 2))) if len(e) else None,
         "max_position_error_m": float(e.max()) if len(e) else None,
         "final_position_error_m": float(err[-1]) if len(err) else None,
+        # the band-based settling time can come late; the second half is the plain complement
+        "rms_position_error_second_half_m": (float(math.sqrt(np.mean(err[t >= t[-1] / 2] ** 2)))
+                                             if len(t) else None),
         "thrust_impulse_Ns": float(thrust_impulse),
         "thrust_energy": float(thrust_energy),
         "thruster_on_time_s": float(on_time),
