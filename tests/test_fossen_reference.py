@@ -56,7 +56,7 @@ from tests.reference.fossen import (  # noqa: E402
     quat_to_euler,
     quat_to_rot,
     restoring_force,
-    rigid_body_mass,
+
     simulate_reference,
     wrap_angle,
 )

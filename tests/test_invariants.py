@@ -1,7 +1,6 @@
 """Invariants: energy without dissipation, rest stays rest, mirror symmetry, determinism."""
 
 import numpy as np
-import pytest
 
 import auv_mj
 from auv_mj.params import added_mass_matrix, rigid_body_matrix

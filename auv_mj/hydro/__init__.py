@@ -16,5 +16,5 @@ from .restoring import Restoring
 
 EFFECTS = {cls.name: cls for cls in (AddedMass, Damping, Lift, Restoring)}
 
-__all__ = ["EFFECTS", "AddedMass", "Damping", "Effect", "FlowState", "Lift", "OceanCurrent",
+__all__ = ["EFFECTS", "fused", "AddedMass", "Damping", "Effect", "FlowState", "Lift", "OceanCurrent",
            "Restoring"]
