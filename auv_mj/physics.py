@@ -25,7 +25,7 @@ from typing import Mapping
 import mujoco
 import numpy as np
 
-from .frames import euler_to_quat, quat_flip, quat_to_euler
+from .frames import euler_to_quat, quat_flip
 from .hydro import EFFECTS, AddedMass, FlowState, OceanCurrent, fused
 from .model import build_model, indices
 
@@ -206,15 +206,16 @@ class VehiclePhysics:
         q = quat_flip(self.data.qpos[3:7])
         return q / np.linalg.norm(q)
 
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(eta, nu) at the present state, in one compiled call (fused.marine_state)."""
+        out = np.empty(12)
+        fused.marine_state(self.data.qpos, self.data.qvel, out)
+        return out[0:6], out[6:12]
+
     def eta(self) -> np.ndarray:
-        return np.concatenate([self.position(), quat_to_euler(self.quat())])
+        """[x, y, z (NED, m), phi, theta, psi (rad, ZYX, in (-pi, pi])]."""
+        return self.state()[0]
 
     def nu(self) -> np.ndarray:
         """Body velocity [u, v, w, p, q, r] (FRD) at the CB."""
-        d = self.data
-        # the present attitude (xmat is from the start of the last step)
-        R = np.empty(9)
-        mujoco.mju_quat2Mat(R, d.qpos[3:7])
-        R = R.reshape(3, 3)
-        vb = R.T @ d.qvel[0:3]
-        return np.concatenate([_T @ vb, _T @ d.qvel[3:6]])
+        return self.state()[1]

@@ -146,7 +146,7 @@ class Simulation:
         phys, sensors = self.phys, self.sensors
         logging = k % self.n_log == 0
         if logging or t + 1e-12 >= sensors.next_due:
-            eta, nu = phys.eta(), phys.nu()
+            eta, nu = phys.state()
             sensors.update(t, eta, nu)
         next_log = (k // self.n_log + 1) * self.n_log
         next_sensor = math.ceil((sensors.next_due - 1e-12) / self.dt)

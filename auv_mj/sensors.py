@@ -16,11 +16,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
-from .frames import wrap_angle
 
 CHANNELS = {"position": 2, "depth": 1, "attitude": 3, "angular_rate": 3}
+
+
+def _wrap(a: float) -> float:
+    a = (a + math.pi) % (2 * math.pi) - math.pi
+    return math.pi if a == -math.pi else a
 
 
 @dataclass
@@ -55,8 +61,8 @@ class Channel:
         if lost and self.value is not None:
             return
         value = truth + self.bias + noise
-        if self.name == "attitude":
-            value = wrap_angle(value)
+        if self.name == "attitude":          # wrap to (-pi, pi], as frames.wrap_angle
+            value = np.array([_wrap(a) for a in value.tolist()])
         self.value = value
         self.fresh = True
 

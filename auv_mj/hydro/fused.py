@@ -168,3 +168,29 @@ def lagged_accel(xmat, qacc, s, nudot_r):
     nudot_r[1] = -l1 + (p * wr - r * ur)
     nudot_r[2] = -l2 + (q * ur - p * vr)
     nudot_r[3], nudot_r[4], nudot_r[5] = qacc[3], -qacc[4], -qacc[5]
+
+
+@njit
+def marine_state(qpos, qvel, out):
+    """out[0:6] = eta (x, y, z NED; phi, theta, psi ZYX in (-pi, pi]); out[6:12] = nu (FRD),
+    from the free joint's qpos/qvel (the present attitude, not the step-start xmat)."""
+    w, x, y, z = qpos[3], qpos[4], -qpos[5], -qpos[6]          # body -> NED quaternion
+    n = np.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / n, x / n, y / n, z / n
+    out[0], out[1], out[2] = qpos[0], -qpos[1], -qpos[2]
+    phi = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    st = 2 * (w * y - z * x)
+    theta = np.arcsin(min(1.0, max(-1.0, st)))
+    psi = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    out[3] = np.pi if phi == -np.pi else phi
+    out[4] = theta
+    out[5] = np.pi if psi == -np.pi else psi
+    # body velocity: R_ned^T v_ned with v_ned = T v_world (R_ned from the NED quaternion)
+    vx, vy, vz = qvel[0], -qvel[1], -qvel[2]
+    r00 = 1 - 2 * (y * y + z * z); r01 = 2 * (x * y - w * z); r02 = 2 * (x * z + w * y)
+    r10 = 2 * (x * y + w * z); r11 = 1 - 2 * (x * x + z * z); r12 = 2 * (y * z - w * x)
+    r20 = 2 * (x * z - w * y); r21 = 2 * (y * z + w * x); r22 = 1 - 2 * (x * x + y * y)
+    out[6] = r00 * vx + r10 * vy + r20 * vz
+    out[7] = r01 * vx + r11 * vy + r21 * vz
+    out[8] = r02 * vx + r12 * vy + r22 * vz
+    out[9], out[10], out[11] = qvel[3], -qvel[4], -qvel[5]
