@@ -60,12 +60,11 @@ class VehiclePhysics:
         self.effects = [EFFECTS[n](params) for n in ("damping", "lift", "restoring") if enabled[n]]
         self.added_mass = AddedMass(params, added_mass) if enabled["added_mass"] else None
         self.current = OceanCurrent("none")
-        self.body_wrench = [0.0] * 6        # external wrench, FRD, about the CB
+        self._bw = np.zeros(6)              # body_wrench: the kernel reads it in place
         self.flow = FlowState()
         nv = m.nv
         self._M = np.zeros((nv, nv))
         self._rhs = np.zeros(nv)
-        self._bw = np.zeros(6)
         # what the fused kernel needs: switches, coefficient vectors, M_A in FRD and FLU axes
         by_name = {e.name: e for e in self.effects}
         self._on = np.array([n in by_name for n in ("damping", "lift", "restoring")], dtype=np.bool_)
@@ -82,6 +81,7 @@ class VehiclePhysics:
         self._implicit = self._implicit_diagonal()
         self._nudot_r_prev = np.zeros(6)    # for the (deliberately wrong) lagged mode
         self._hydro = np.zeros(6)           # last applied hydrodynamic wrench, FRD
+        self._pack_kernel_data()
         self._bind_kernel_args()
         self.reset()
 
@@ -179,18 +179,44 @@ class VehiclePhysics:
         if self._am_mode == fused.AM_EXACT:
             mujoco.mj_fwdActuation(m, d)
             mujoco.mj_fullM(m, d, self._M)
-        self._bw[:] = self.body_wrench
         if not fused.hydro_step(*self._args_pos, vc, d.time, *self._args_rest):
             raise FloatingPointError("mass matrix with added mass is not positive definite")
+
+    def _pack_kernel_data(self) -> None:
+        """Move the kernel's own arrays into one buffer (fused.pack: one argument instead of
+        twelve) and rebind them, the effects' coefficients and the flow state, as its views."""
+        names = fused.WS_PARTS
+        own = {"body_wrench": self._bw, "nudot_r": self._nudot_r_prev, "hydro": self._hydro,
+               "flow": self.flow.a, "rhs": self._rhs, "implicit": self._implicit, "MA": self._MA,
+               "MA_flu": self._MA_flu, "c_damp": self._c_damp, "c_lift": self._c_lift,
+               "c_rest": self._c_rest, "c_am": self._c_am}
+        self._ws, self._lay, views = fused.pack([own[n] for n in names])
+        v = dict(zip(names, views))
+        self._bw, self._nudot_r_prev, self._hydro = v["body_wrench"], v["nudot_r"], v["hydro"]
+        self.flow = FlowState(v["flow"])
+        self._rhs, self._implicit, self._MA, self._MA_flu = v["rhs"], v["implicit"], v["MA"], v["MA_flu"]
+        self._c_damp, self._c_lift, self._c_rest, self._c_am = (v[n] for n in ("c_damp", "c_lift", "c_rest", "c_am"))
+        for e in self.effects:
+            e.c = v["c_" + {"damping": "damp", "lift": "lift", "restoring": "rest"}[e.name]]
+        if self.added_mass is not None:
+            self.added_mass.c, self.added_mass.matrix = self._c_am, self._MA
 
     def _bind_kernel_args(self) -> None:
         """The kernel's array arguments, bound once: MuJoCo's arrays are views of fixed buffers."""
         d = self.data
         self._args_pos = (d.xmat[self.idx.hull], d.qvel, d.qpos, self._fin_adr)
-        self._args_rest = (self._bw, self._on, self._c_damp, self._c_lift, self._c_rest, self._c_am,
-                           self._am_mode, self._MA, self._MA_flu, self._M, self._implicit,
-                           d.qfrc_passive, d.qfrc_actuator, d.qfrc_bias, self._nudot_r_prev,
-                           self.flow.a, self._hydro, self._rhs, d.qfrc_applied)
+        self._args_rest = (self._on, self._am_mode, self._ws, self._lay, self._M,
+                           d.qfrc_passive, d.qfrc_actuator, d.qfrc_bias, d.qfrc_applied)
+
+    @property
+    def body_wrench(self) -> np.ndarray:
+        """External wrench X, Y, Z, K, M, N (N, N m; FRD, about the CB), constant until changed:
+        assign a 6-sequence or set items."""
+        return self._bw
+
+    @body_wrench.setter
+    def body_wrench(self, w) -> None:
+        self._bw[:] = np.asarray(w, dtype=float).reshape(6)
 
     # --- state at the marine interface ------------------------------------------------------
     @property
@@ -208,9 +234,13 @@ class VehiclePhysics:
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """(eta, nu) at the present state, in one compiled call (fused.marine_state)."""
+        return self.state_speed()[0:2]
+
+    def state_speed(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """(eta, nu, u^2 + v^2 + w^2); the last is NaN if any value of eta or nu is not finite."""
         out = np.empty(12)
-        fused.marine_state(self.data.qpos, self.data.qvel, out)
-        return out[0:6], out[6:12]
+        speed2 = fused.marine_state(self.data.qpos, self.data.qvel, out)
+        return out[0:6], out[6:12], speed2
 
     def eta(self) -> np.ndarray:
         """[x, y, z (NED, m), phi, theta, psi (rad, ZYX, in (-pi, pi])]."""

@@ -65,9 +65,11 @@ class OceanCurrent:
         return self._a
 
     def step(self, dt: float) -> np.ndarray:
-        if self.kind in ("none", "constant"):
-            return self.velocity
-        a = self._coeffs(dt)
+        if self._dt != dt:
+            if self.kind in ("none", "constant"):
+                return self.velocity
+            self._coeffs(dt)
+        a = self._a
         if not self._normals:       # one generator call per 1024 steps, not per step
             self._normals = list(self.rng.standard_normal((1024, 3)))[::-1]
         n = self._normals.pop()

@@ -78,14 +78,34 @@ def _cholesky_solve(A, b, n):
     return True
 
 
+# the kernel's own arrays, in one buffer (see pack): their order there
+WS_PARTS = ("body_wrench", "nudot_r", "hydro", "flow", "rhs", "implicit", "MA", "MA_flu",
+            "c_damp", "c_lift", "c_rest", "c_am")
+
+
+def pack(arrays):
+    """(ws, lay, views): the arrays copied into one float buffer ws, lay[i]:lay[i+1] the i-th's
+    slice, views the same arrays as views of ws (shapes kept). Each array argument of a numba
+    call costs ~60 ns to unbox, and hydro_step is called every physics step."""
+    sizes = [a.size for a in arrays]
+    lay = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    ws = np.concatenate([np.asarray(a, float).ravel() for a in arrays])
+    views = [ws[lay[i]:lay[i + 1]].reshape(np.shape(a)) for i, a in enumerate(arrays)]
+    return ws, lay, views
+
+
 @njit
-def hydro_step(xmat, qvel, qpos, fin_adr, vc, t, body_wrench, on, c_damp, c_lift, c_rest, c_am,
-               am_mode, MA, MA_flu, A, implicit, qfrc_passive, qfrc_actuator, qfrc_bias,
-               nudot_r, s, hydro, rhs, qfrc_applied):
-    """Write the step's generalised force into qfrc_applied[0:6]; hydro receives the
-    hydrodynamic wrench (FRD, about the CB, body wrench excluded); nudot_r the relative body
-    acceleration used (exact) or to be used next step (lagged, updated by the caller).
-    on = (damping, lift, restoring); A holds M (mj_fullM) and is overwritten."""
+def hydro_step(xmat, qvel, qpos, fin_adr, vc, t, on, am_mode, ws, lay, A, qfrc_passive,
+               qfrc_actuator, qfrc_bias, qfrc_applied):
+    """Write the step's generalised force into qfrc_applied[0:6]; ws[lay] holds WS_PARTS:
+    hydro receives the hydrodynamic wrench (FRD, about the CB, body wrench excluded); nudot_r
+    the relative body acceleration used (exact) or to be used next step (lagged, updated by the
+    caller). on = (damping, lift, restoring); A holds M (mj_fullM) and is overwritten."""
+    body_wrench, nudot_r, hydro = ws[lay[0]:lay[1]], ws[lay[1]:lay[2]], ws[lay[2]:lay[3]]
+    s, rhs, implicit = ws[lay[3]:lay[4]], ws[lay[4]:lay[5]], ws[lay[5]:lay[6]]
+    MA, MA_flu = ws[lay[6]:lay[7]].reshape((6, 6)), ws[lay[7]:lay[8]].reshape((6, 6))
+    c_damp, c_lift, c_rest, c_am = (ws[lay[8]:lay[9]], ws[lay[9]:lay[10]], ws[lay[10]:lay[11]],
+                                    ws[lay[11]:lay[12]])
     flow_state(xmat, qvel, qpos, fin_adr, vc, t, s)
     out = hydro
     for i in range(6):
@@ -173,7 +193,9 @@ def lagged_accel(xmat, qacc, s, nudot_r):
 @njit
 def marine_state(qpos, qvel, out):
     """out[0:6] = eta (x, y, z NED; phi, theta, psi ZYX in (-pi, pi]); out[6:12] = nu (FRD),
-    from the free joint's qpos/qvel (the present attitude, not the step-start xmat)."""
+    from the free joint's qpos/qvel (the present attitude, not the step-start xmat). Returns
+    u^2 + v^2 + w^2, or NaN if any of the 12 values is not finite (the divergence check in one
+    comparison)."""
     w, x, y, z = qpos[3], qpos[4], -qpos[5], -qpos[6]          # body -> NED quaternion
     n = np.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / n, x / n, y / n, z / n
@@ -194,3 +216,9 @@ def marine_state(qpos, qvel, out):
     out[7] = r01 * vx + r11 * vy + r21 * vz
     out[8] = r02 * vx + r12 * vy + r22 * vz
     out[9], out[10], out[11] = qvel[3], -qvel[4], -qvel[5]
+    total = 0.0
+    for i in range(12):
+        total += out[i]
+    if total - total != 0.0:           # inf or nan somewhere
+        return np.nan
+    return out[6] * out[6] + out[7] * out[7] + out[8] * out[8]
