@@ -42,6 +42,18 @@ COLUMNS = (
     "meas_x", "meas_y", "meas_z", "meas_phi", "meas_theta", "meas_psi", "meas_p", "meas_q", "meas_r",
 )
 COL = {name: i for i, name in enumerate(COLUMNS)}
+
+
+def _span(first: str, last: str) -> slice:
+    return slice(COL[first], COL[last] + 1)
+
+
+# where observe() writes each part of a row
+_ETA, _NU, _EST, _REF = _span("x", "psi"), _span("u", "r"), _span("x_hat", "vz_hat"), _span("x_ref", "z_ref")
+_THRUST, _JOINTS, _XI, _P = COL["thrust"], _span("gimbal_yaw", "plane_starboard"), COL["xi"], COL["P"]
+_CURRENT, _THRUST_CMD, _SAT = _span("cx", "cz"), COL["thrust_cmd"], COL["saturated"]
+_MEAS = (_span("meas_x", "meas_y"), _span("meas_z", "meas_z"), _span("meas_phi", "meas_psi"),
+         _span("meas_p", "meas_r"))       # the sensor channels, in sensors.CHANNELS order
 UNITS = {"t": "s", "x": "m", "y": "m", "z": "m", "phi": "rad", "theta": "rad", "psi": "rad",
          "u": "m/s", "v": "m/s", "w": "m/s", "p": "rad/s", "q": "rad/s", "r": "rad/s",
          "thrust": "N", "thrust_cmd": "N", "cx": "m/s", "cy": "m/s", "cz": "m/s"}
@@ -113,6 +125,8 @@ class Simulation:
             phys.body_wrench = [float(x) for x in ol["body_wrench"]]
 
         self.log = np.full((self.n_steps // self.n_log + 1, len(COLUMNS)), np.nan)
+        idx = phys.idx                  # gimbal yaw, pitch, then the four fins (the log's order)
+        self._actuator_qpos = np.array([*idx.gimbal_qpos, *idx.fin_qpos], dtype=np.int64)
         self.row = 0
         self.k = 0
         self._observed = -1
@@ -146,7 +160,7 @@ class Simulation:
         phys, sensors = self.phys, self.sensors
         logging = k % self.n_log == 0
         if logging or t + 1e-12 >= sensors.next_due:
-            eta, nu = phys.state()
+            eta, nu, speed2 = phys.state_speed()
             sensors.update(t, eta, nu)
         next_log = (k // self.n_log + 1) * self.n_log
         next_sensor = math.ceil((sensors.next_due - 1e-12) / self.dt)
@@ -155,24 +169,26 @@ class Simulation:
             return
         d, idx = phys.data, phys.idx
         max_speed = self.sc["output"]["max_speed"]
-        if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
+        if math.isnan(speed2):
             self.diverged = f"non-finite state at t = {t:.3f} s"
-        elif math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2) > max_speed:
+        elif speed2 > max_speed * max_speed:
             self.diverged = f"speed above output.max_speed = {max_speed} m/s at t = {t:.3f} s"
         elif d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
             self.diverged = f"MuJoCo reported a bad acceleration (instability) before t = {t:.3f} s"
         if self.diverged:
             return
-        r = sensors.reading()
-        meas = [*(r["position"] if r["position"] is not None else (np.nan,) * 2),
-                *(r["depth"] if r["depth"] is not None else (np.nan,)),
-                *(r["attitude"] if r["attitude"] is not None else (np.nan,) * 3),
-                *(r["angular_rate"] if r["angular_rate"] is not None else (np.nan,) * 3)]
-        qp = d.qpos
-        self.log[self.row] = (t, *eta, *nu, *self.est, *self.reference(t)[0],
-                              d.act[0], qp[idx.gimbal_qpos[0]], qp[idx.gimbal_qpos[1]],
-                              *(qp[i] for i in idx.fin_qpos), self.xi, self.P, *phys.current.velocity,
-                              d.ctrl[idx.act_thrust], self.saturated, *meas)
+        # the row, slice by slice (each slice one numpy call)
+        row = self.log[self.row]
+        row[0] = t
+        row[_ETA], row[_NU], row[_EST] = eta, nu, self.est
+        row[_REF] = self.reference(t)[0]
+        row[_THRUST] = d.act[0]
+        row[_JOINTS] = d.qpos[self._actuator_qpos]
+        row[_XI], row[_P] = self.xi, self.P
+        row[_CURRENT] = phys.current.velocity
+        row[_THRUST_CMD], row[_SAT] = d.ctrl[idx.act_thrust], self.saturated
+        for span, ch in zip(_MEAS, sensors.channels.values()):
+            row[span] = np.nan if ch.value is None else ch.value
         self.row += 1
         if self.progress is not None and t >= self._next_progress:
             self.progress(t / self.sc["duration"])
@@ -185,17 +201,28 @@ class Simulation:
         self.n_ctrl_steps += 1
         self.n_sat += out.saturated
 
-    def step(self, cmd: ActuatorCommand) -> None:
-        """One physics step under `cmd` (after observe())."""
-        d, idx, dt = self.phys.data, self.phys.idx, self.dt
-        self.thruster.apply(cmd, dt)
-        T = float(d.act[0])
-        self.impulse += abs(T) * dt
-        self.energy += T * T * dt
-        if d.ctrl[idx.act_thrust] != 0.0:
-            self.on_time += dt
-        self.phys.step()
-        self.k += 1
+    @property
+    def next_event(self) -> int:
+        """The next step at which observe() has work (a sensor sample or a log row is due)."""
+        return max(self._next_event, self.k + 1)
+
+    def step(self, cmd: ActuatorCommand, n: int = 1) -> None:
+        """n physics steps under `cmd` (after observe(); n > 1 only while observe() has nothing
+        due: run() asks for n = steps to the next event)."""
+        d, dt, i_thrust = self.phys.data, self.dt, self.phys.idx.act_thrust
+        thr, phys_step = self.thruster, self.phys.step
+        impulse, energy, on_time = self.impulse, self.energy, self.on_time
+        for _ in range(n):
+            if not (thr.idle and cmd is thr.last):
+                thr.apply(cmd, dt)
+            T = float(d.act[0])
+            impulse += abs(T) * dt
+            energy += T * T * dt
+            if d.ctrl[i_thrust] != 0.0:
+                on_time += dt
+            phys_step()
+        self.impulse, self.energy, self.on_time = impulse, energy, on_time
+        self.k += n
 
     def result(self) -> RunResult:
         log = self.log[:self.row]
@@ -225,14 +252,17 @@ def run(sc: dict, progress=None) -> RunResult:
         cmd = ActuatorCommand()
     else:
         pilot, cmd = None, open_loop_command(sc)
+    n_ctrl = sim.n_ctrl if pilot is not None else sim.n_steps
     while True:
         sim.observe()
         if sim.finished:
             break
-        if pilot is not None and sim.k % sim.n_ctrl == 0:
+        k = sim.k
+        if pilot is not None and k % n_ctrl == 0:
             out = pilot.step(sim.t, sim.readings())
             if out is not None:
                 cmd = out.command
                 sim.report(out)
-        sim.step(cmd)
+        # up to the next sensor sample, log row, control period or the end: nothing else is due
+        sim.step(cmd, min(sim.next_event, (k // n_ctrl + 1) * n_ctrl, sim.n_steps) - k)
     return sim.result()

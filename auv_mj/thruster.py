@@ -19,25 +19,30 @@ class Thruster:
         self.gmax = (p["gimbal_yaw_max"], p["gimbal_pitch_max"])
         self.rate = p["gimbal_rate_max"]
         self.setpoint = [0.0, 0.0]       # gimbal servo set-points (yaw, pitch), rad
-        self._last = None                # the command last applied
+        self.last = None                 # the command last applied
+        self.idle = False                # last applied and the gimbal at its target: apply()
+                                         # would do nothing (a caller may skip it then)
 
     def apply(self, cmd: ActuatorCommand, dt: float) -> None:
         d, idx = self.phys.data, self.phys.idx
-        if cmd is not self._last:        # a new command: thrust and fin servo commands
-            self._last = cmd
+        if cmd is not self.last:         # a new command: thrust and fin servo commands
+            self.last = cmd
             d.ctrl[idx.act_thrust] = min(self.tmax, max(self.tmin, cmd.thrust))
             self.phys.set_fins(cmd.fins)
-            self._targets = [min(g, max(-g, a)) for g, a in zip(self.gmax, (cmd.gimbal_yaw, cmd.gimbal_pitch))]
-        if self.setpoint == self._targets:
+            gy, gp = self.gmax
+            self._targets = [min(gy, max(-gy, cmd.gimbal_yaw)), min(gp, max(-gp, cmd.gimbal_pitch))]
+        sp, tg = self.setpoint, self._targets
+        if sp == tg:
+            self.idle = True
             return
+        self.idle = False
         step = self.rate * dt
         for k in (0, 1):                 # gimbal set-points slew toward the command
-            sp = self.setpoint[k]
-            err = self._targets[k] - sp
+            err = tg[k] - sp[k]
             if err:
-                sp += min(step, max(-step, err))
-                self.setpoint[k] = sp
-                d.ctrl[idx.act_gimbal[k]] = sp
+                # the last bit lands exactly (sp + (tg - sp) can miss tg by an ulp)
+                sp[k] = sp[k] + step if err > step else (sp[k] - step if err < -step else tg[k])
+                d.ctrl[idx.act_gimbal[k]] = sp[k]
 
     @property
     def thrust(self) -> float:
