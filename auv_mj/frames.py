@@ -65,6 +65,12 @@ def wrap_angle(a):
     return np.where(out == -np.pi, np.pi, out)
 
 
+def wrap_scalar(a: float) -> float:
+    """wrap_angle for one Python float (no numpy call: per-step code)."""
+    a = (a + math.pi) % (2 * math.pi) - math.pi
+    return math.pi if a == -math.pi else a
+
+
 def quat_to_rotmat(q) -> np.ndarray:
     """Rotation matrix (3, 3) of a unit quaternion (w, x, y, z)."""
     w, x, y, z = (float(c) for c in q)

@@ -16,17 +16,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import math
-
 import numpy as np
+
+from .frames import wrap_scalar
 
 
 CHANNELS = {"position": 2, "depth": 1, "attitude": 3, "angular_rate": 3}
-
-
-def _wrap(a: float) -> float:
-    a = (a + math.pi) % (2 * math.pi) - math.pi
-    return math.pi if a == -math.pi else a
 
 
 @dataclass
@@ -62,7 +57,7 @@ class Channel:
             return
         value = truth + self.bias + noise
         if self.name == "attitude":          # wrap to (-pi, pi], as frames.wrap_angle
-            value = np.array([_wrap(a) for a in value.tolist()])
+            value = np.array([wrap_scalar(a) for a in value.tolist()])
         self.value = value
         self.fresh = True
 
@@ -77,7 +72,6 @@ class SensorSuite:
         self.channels = {name: Channel(name, specs[name], rng) for name in CHANNELS}
         self.next_due = 0.0      # time (s) at which the next sample of any channel is due: a
                                  # caller may skip update() (and computing the state) before it
-        self.next_due = 0.0          # time of the next sample of any channel (s)
 
     def update(self, t: float, eta: np.ndarray, nu: np.ndarray) -> None:
         c = self.channels
@@ -85,7 +79,6 @@ class SensorSuite:
         c["depth"].update(t, eta[2:3])
         c["attitude"].update(t, eta[3:6])
         c["angular_rate"].update(t, nu[3:6])
-        self.next_due = min(ch._next for ch in c.values())
         self.next_due = min(ch._next for ch in c.values())
 
     def reading(self) -> dict[str, np.ndarray | None]:

@@ -57,7 +57,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..frames import wrap_angle
+from ..frames import wrap_scalar
 
 
 def _f(default, doc: str, unit: str, **schema):
@@ -177,7 +177,7 @@ class VectoredThrustAllocation:
         k = dt / (g.end_tau + dt)
         self.F_slow = [f + k * (x - f) for f, x in zip(self.F_slow, (Fn, Fe))]
         if math.hypot(*self.F_slow) > g.force_deadband:   # weathervane, at most base_rate_max
-            turn = float(wrap_angle(math.atan2(self.F_slow[1], self.F_slow[0]) - self.psi_base))
+            turn = wrap_scalar(math.atan2(self.F_slow[1], self.F_slow[0]) - self.psi_base)
             self.psi_base += _clip(turn, g.base_rate_max * dt)
         Gn, Ge, Gd = self.F_filt
         Gh = math.hypot(Gn, Ge)
@@ -191,7 +191,7 @@ class VectoredThrustAllocation:
         #    saturated PD would overshoot), then a rate loop.
         r_ref = 0.0
         if g.heading_kd > 0:
-            r_ref = g.heading_kp / g.heading_kd * float(wrap_angle(self.psi_ref - psi))
+            r_ref = g.heading_kp / g.heading_kd * wrap_scalar(self.psi_ref - psi)
             r_ref = max(-g.yaw_rate_max, min(g.yaw_rate_max, r_ref))
         N_d = g.heading_kd * (r_ref - rr)
         M_d = (g.pitch_kp * (self.theta_ref - theta) - g.pitch_kd * qr

@@ -81,14 +81,26 @@ class ControlOutput:
     saturated: bool
 
 
-def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
-    """Body (FRD) -> NED rotation of ZYX Euler angles."""
+def _rotation(phi: float, theta: float, psi: float) -> tuple:
+    """Body (FRD) -> NED rotation of ZYX Euler angles, row-major, as a 9-tuple of floats."""
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
-    return np.array([[cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * st * cf],
-                     [sp * ct, cp * cf + sp * st * sf, -cp * sf + sp * st * cf],
-                     [-st, ct * sf, ct * cf]])
+    return (cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * st * cf,
+            sp * ct, cp * cf + sp * st * sf, -cp * sf + sp * st * cf,
+            -st, ct * sf, ct * cf)
+
+
+def _rot(R, v) -> list:
+    """R v for a row-major 9-tuple R."""
+    return [R[0] * v[0] + R[1] * v[1] + R[2] * v[2], R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+            R[6] * v[0] + R[7] * v[1] + R[8] * v[2]]
+
+
+def _rot_t(R, v) -> list:
+    """R^T v for a row-major 9-tuple R."""
+    return [R[0] * v[0] + R[3] * v[1] + R[6] * v[2], R[1] * v[0] + R[4] * v[1] + R[7] * v[2],
+            R[2] * v[0] + R[5] * v[1] + R[8] * v[2]]
 
 
 class Autopilot:
@@ -113,10 +125,9 @@ class Autopilot:
             self.gate = ProbabilityGain(c.K0, c.Ku, sched, self.period, rng, xi_shape=())
         self.pid = PID(c.pid_kp, c.pid_ki, c.pid_kd, u_max=c.accel_max, derivative_tau=c.pid_tau)
         self.alloc = VectoredThrustAllocation(params, c.allocation)
-        self.M_body = np.diag([params["m"] - params["X_udot"], params["m"] - params["Y_vdot"],
-                               params["m"] - params["Z_wdot"]])
-        self.net_buoyancy = params["B_minus_W"]
-        self._ff = np.array([0.0, 0.0, self.net_buoyancy])
+        self._m_body = (params["m"] - params["X_udot"], params["m"] - params["Y_vdot"],
+                        params["m"] - params["Z_wdot"])     # nominal inertia per body axis (kg)
+        self.net_buoyancy = params["B_minus_W"]             # fed forward along NED z (N)
         # the thruster's own limits, mirrored to predict what it will apply (for the observer)
         self._thrust_decay = math.exp(-self.period / params["thrust_tau"])
         self._thrust_mean = params["thrust_tau"] / self.period * (1.0 - self._thrust_decay)
@@ -149,14 +160,20 @@ class Autopilot:
             if self.gate is not None:
                 u_free = self.gate.step(t, u_free)
                 xi, P = float(self.gate.xi), float(self.gate.P)
-        u = np.clip(u_free, -c.accel_max, c.accel_max)
-        clipped = bool(np.any(u != u_free))
-        a_cmd = u + a_ref
-        R = rotation(*att)
-        M_e = R @ self.M_body @ R.T
-        F_ned = M_e @ a_cmd + self._ff
+        # From here on per-axis scalars (three-element numpy calls cost microseconds each).
+        amax = c.accel_max
+        uf = u_free.tolist()
+        u = [min(amax, max(-amax, x)) for x in uf]
+        clipped = u != uf
+        ar = a_ref.tolist()
+        a_cmd = [u[i] + ar[i] for i in range(3)]
+        R = _rotation(*att.tolist())
+        # F = M_e a_cmd + ff with M_e = R diag(m_body) R^T (the nominal inertia in NED)
+        F_ned = _rot(R, [mb * x for mb, x in zip(self._m_body, _rot_t(R, a_cmd))])
+        F_ned[2] += self.net_buoyancy
         v_hat = l2h + v_ref
-        u_hat = float(R[:, 0] @ v_hat)                     # estimated surge speed over ground
+        vh = v_hat.tolist()
+        u_hat = R[0] * vh[0] + R[3] * vh[1] + R[6] * vh[2]     # estimated surge speed over ground
         cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt)
         thruster_on = not (self.gate is not None and xi == 0.0 and c.K0 == 0.0)
         if not thruster_on:
@@ -170,10 +187,14 @@ class Autopilot:
         self.thrust_state = T_cmd + (self.thrust_state - T_cmd) * self._thrust_decay
         a_, b_ = self.alloc.gimbal_sp      # where the gimbal gets to this period (slew-limited)
         cb = math.cos(b_)
-        F_thr = R @ np.array([T_mean * math.cos(a_) * cb, T_mean * math.sin(a_) * cb,
-                              -T_mean * math.sin(b_)]) - self._ff
-        self.u_applied = np.linalg.solve(M_e, F_thr) - a_ref
+        # M_e^-1 (R f_body - ff) = R diag(m_body)^-1 (f_body - R^T ff)
+        ffb = _rot_t(R, (0.0, 0.0, self.net_buoyancy))
+        f_b = (T_mean * math.cos(a_) * cb - ffb[0], T_mean * math.sin(a_) * cb - ffb[1],
+               -T_mean * math.sin(b_) - ffb[2])
+        acc = _rot(R, [f / mb for f, mb in zip(f_b, self._m_body)])
+        self.u_applied = np.array([acc[i] - ar[i] for i in range(3)])
         if c.kind == "pid":
+            u = np.array(u)
             # anti-windup beyond the PID's own output clamp: where the thruster delivered less
             # than half the commanded acceleration on an axis and the error keeps pushing the
             # same way, this period's integration is taken back
@@ -186,4 +207,4 @@ class Autopilot:
         self.n_steps += 1
         self.n_saturated += saturated
         est = np.concatenate([l1h + p_ref, v_hat])
-        return ControlOutput(cmd, xi, P, est, a_cmd, saturated)
+        return ControlOutput(cmd, xi, P, est, np.array(a_cmd), saturated)
