@@ -9,7 +9,9 @@ Channels (marine frames, SI):
 Velocity is not measured (as in the paper): the high-gain observers estimate it. Each channel
 has a rate (Hz), white-noise standard deviation, constant bias and a dropout probability per
 sample; a dropped sample leaves the previous reading in place and is flagged `fresh=False`.
-One seeded `numpy.random.Generator` drives them all, so the same seed gives the same readings.
+Each channel draws from its own stream, spawned from one seeded `numpy.random.Generator`: the
+same seed gives the same readings, and one channel's rate or dropout does not change another's
+noise. Noise and dropout coins are drawn in blocks (one generator call per BLOCK samples).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from .frames import wrap_scalar
 
 
 CHANNELS = {"position": 2, "depth": 1, "attitude": 3, "angular_rate": 3}
+BLOCK = 256                      # samples per pre-drawn block of noise and dropout coins
 
 
 @dataclass
@@ -43,22 +46,28 @@ class Channel:
         self.value = None            # last reading (None until the first sample arrives)
         self.fresh = False           # a new sample arrived at the last update
         self._next = 0.0
+        self._bias = self.bias.tolist()
+        self._i = BLOCK              # next row of the pre-drawn block (BLOCK: draw a new one)
 
     def update(self, t: float, truth: np.ndarray) -> None:
         self.fresh = False
         if t + 1e-12 < self._next:
             return
         self._next += self.period
-        # draw noise and the dropout coin every sample, lost or not: the random stream (and so
+        # noise and the dropout coin are drawn for every sample, lost or not: the stream (and so
         # every later reading) does not depend on which samples were lost
-        noise = self.rng.standard_normal(self.n) * self.noise
-        lost = self.rng.random() < self.dropout
+        if self._i == BLOCK:
+            self._noise = (self.rng.standard_normal((BLOCK, self.n)) * self.noise).tolist()
+            self._lost = (self.rng.random(BLOCK) < self.dropout).tolist()
+            self._i = 0
+        noise, lost = self._noise[self._i], self._lost[self._i]
+        self._i += 1
         if lost and self.value is not None:
             return
-        value = truth + self.bias + noise
+        value = [x + b + z for x, b, z in zip(truth.tolist(), self._bias, noise)]
         if self.name == "attitude":          # wrap to (-pi, pi], as frames.wrap_angle
-            value = np.array([wrap_scalar(a) for a in value.tolist()])
-        self.value = value
+            value = [wrap_scalar(a) for a in value]
+        self.value = np.array(value)
         self.fresh = True
 
 
@@ -69,7 +78,8 @@ class SensorSuite:
         unknown = set(specs) - set(CHANNELS)
         if unknown:
             raise ValueError(f"unknown sensor channel(s) {sorted(unknown)}")
-        self.channels = {name: Channel(name, specs[name], rng) for name in CHANNELS}
+        streams = rng.spawn(len(CHANNELS))
+        self.channels = {name: Channel(name, specs[name], g) for name, g in zip(CHANNELS, streams)}
         self.next_due = 0.0      # time (s) at which the next sample of any channel is due: a
                                  # caller may skip update() (and computing the state) before it
 
