@@ -23,6 +23,27 @@ What this allocation does (per control period)
    force comes mostly from small heading changes ("ferry gliding"), not from the thruster.
    The pitch target is the elevation of the force only with way on (weight `w` below); at low
    speed it is 0 (the hydrostatic righting moment, 5.9 N m/rad for REMUS, holds the hull level).
+   Station keeping (no way on, weight w = 0 below) splits the heading into two parts that
+   must not both answer the lateral demand:
+   - the base heading psi_base is the flow direction. It is estimated as the heading the crab
+     works around: it absorbs the crab angle slowly (`base_tau`), so on average the crab is zero
+     and the hull lies in the flow, whatever the current's direction. It weathervanes toward the
+     persistent push only when that push is more than `vane_deadband` off the base (the hull
+     faces the wrong way, e.g. downstream at the start). Why not always weathervane: the
+     persistent push into a 0.2 m/s current is its drag, 1.62 * 0.2^2 = 0.065 N, so a mean
+     lateral demand of a few hundredths of a newton turned the base by tens of degrees; a hull
+     that far off the flow makes a side force of a newton or more (the crab gain below), so the
+     base became a second, very high-gain lateral integrator in parallel with the crab: slow
+     lateral swings of half a metre, and a lateral loop that could not be made softer (softening
+     the crab left more of the lateral demand to the base). With way on (w -> 1) both are
+     faded out: the hull must turn toward its path.
+   - the crab is the lateral loop itself, sized at `crab_gain_scale` times the modelled side
+     force per rad. The law's lateral stiffness (0.256 * 66 kg = 17 N/m) asks for more than the
+     crab can give (about 1 N at 0.2 m/s) beyond a few centimetres, so the crab angle swung
+     bang-bang between its limits (+-30 deg heading limit cycle, rudders and yaw thrust hard
+     over, whose tail force first pushes the wrong way). Sizing the crab for twice the force
+     halves the lateral gain through the hull, keeps it out of saturation, and the heading loop
+     can follow it.
 2. Attitude moments: PD on the measured attitude and rate toward the targets (plus the
    hydrostatic pitch moment fed forward); roll is left to the righting moment (CG below CB).
 3. Fins first. Rudders and stern planes give N = N_uudr u_r^2 dr, M = M_uuds u_r^2 ds; they act
@@ -30,6 +51,9 @@ What this allocation does (per control period)
    current speed, not the (near-zero) ground speed. u_r is estimated without a flow sensor from
    the propulsion balance: on average the axial thrust T cos(a) cos(b) (signed: braking counts
    negative) equals the drag |X_uu| u_r^2, so u_r_hat = max(|u_hat|, sqrt(|<T_axial>| / |X_uu|)).
+   The low-pass is slow (`speed_tau`, 20 s): the axial thrust also carries the x loop's
+   corrections and the yaw thrust's axial part, which average out only over tens of seconds
+   (with 3 s, u_r_hat ranged 0.14-0.63 m/s in a 0.2 m/s current, and the crab gain with it).
    (The low-passed |T| over-estimates it badly in station keeping: there the thrust swings both
    ways around a mean of a few hundredths of a newton, and u_r_hat came out 0.4-0.6 m/s in a
    0.2 m/s current, so crab angles and fin angles were sized 4-9x too small.)
@@ -95,8 +119,15 @@ class AllocationGains:
                              "vertical force directly and the pitch target is 0", "m/s", min=0.0)
     way_speed_hi: float = _f(0.7, "speed through the water above which gimbal pitch makes pitch "
                              "moment and the hull pitches toward the force", "m/s", min=0.0)
-    speed_tau: float = _f(3.0, "low-pass time constant of the thrust used to estimate the "
+    speed_tau: float = _f(20.0, "low-pass time constant of the thrust used to estimate the "
                           "speed through the water", "s", min=0.0)
+    base_tau: float = _f(60.0, "time constant at which the base heading absorbs the crab angle "
+                         "without way on (0: never)", "s", min=0.0)
+    vane_deadband: float = _f(1.5, "without way on, the base heading weathervanes only toward a "
+                              "persistent push more than this off it (faded out with way on)",
+                              "rad", min=0.0, max=3.1416)
+    crab_gain_scale: float = _f(2.0, "the crab angle is sized for this multiple of the modelled "
+                                "side force per rad (> 1: a softer lateral loop)", "1", min=0.01)
 
 
 @dataclass
@@ -178,11 +209,16 @@ class VectoredThrustAllocation:
         self.F_slow = [f + k * (x - f) for f, x in zip(self.F_slow, (Fn, Fe))]
         if math.hypot(*self.F_slow) > g.force_deadband:   # weathervane, at most base_rate_max
             turn = float(wrap_angle(math.atan2(self.F_slow[1], self.F_slow[0]) - self.psi_base))
+            dead = g.vane_deadband * (1.0 - w)
+            turn = math.copysign(max(0.0, abs(turn) - dead), turn)
             self.psi_base += _clip(turn, g.base_rate_max * dt)
+        if g.base_tau > 0:           # the base absorbs the crab: it settles on the flow direction
+            crab = float(wrap_angle(self.psi_ref - self.psi_base))
+            self.psi_base += (1.0 - w) * dt / (g.base_tau + dt) * crab
         Gn, Ge, Gd = self.F_filt
         Gh = math.hypot(Gn, Ge)
         F_perp = -Gn * math.sin(self.psi_base) + Ge * math.cos(self.psi_base)
-        crab_gain = self.crab_coef * max(u_r, g.crab_speed_min) ** 2      # N per rad of crab
+        crab_gain = g.crab_gain_scale * self.crab_coef * max(u_r, g.crab_speed_min) ** 2  # N/rad
         self.psi_ref = self.psi_base + _clip(F_perp / crab_gain, g.crab_max)
         theta_f = math.atan2(-Gd, Gh) if math.hypot(Gh, Gd) > g.force_deadband else 0.0
         self.theta_ref = w * max(-g.pitch_max, min(g.pitch_max, theta_f))

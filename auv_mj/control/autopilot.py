@@ -5,13 +5,25 @@ measured), u = commanded acceleration. Each control period:
 
 1. one high-gain observer per axis (eq. 12) updates (l1^, l2^) from the measured position error
    and the acceleration the thruster actually applied over the last period (so saturation and
-   gating do not wind the estimate up);
+   gating do not wind the estimate up), plus the persistent hydrodynamic force it balances
+   (below);
 2. the control law gives u per axis: backstepping (eq. 26/32), gated by the probability gain
    (eqs. 29-31; one Bernoulli xi for the one thruster), or the PID baseline;
 3. the acceleration becomes an earth-frame force through the nominal inertia including added
    mass, M_e = R diag(m - X_udot, m - Y_vdot, m - Z_wdot) R^T, plus the feed-forward of the
    known net buoyancy;
 4. the force is allocated to thrust, gimbal and fins (allocation.py).
+
+The hydrodynamic force in the observer's input. The plant's l2' is the applied acceleration plus
+the hydrodynamic force over the inertia: current drag, the drag and cross-flow drag the crab makes
+(downstream), hull lift. Left out, a persistent force d biases the estimate (by d / (H^2 K2) in
+l1^ and K1 d / (H K2) in l2^), and the law answers it only with an effective stiffness about 5x
+lower than its own: in station keeping 0.3 N downstream held the vehicle 0.2 m downstream.
+Without a flow sensor the persistent part is known from the force balance: on average the vehicle
+does not accelerate, so the hydrodynamic force is minus the applied force's slow mean
+(low-pass `disturbance_tau`). The observer is told the applied force plus that estimate. A full
+hull model (drag and lift from an estimated flow) was tried instead and is unstable: the flow
+speed it needs comes from the same force balance and feeds back on itself.
 
 With K0 = 0 and xi = 0 the thruster is off: thrust exactly 0. The fins stay active (they cost
 next to no energy and are not the actuator the paper gates).
@@ -66,6 +78,9 @@ class AutopilotConfig:
     pid_ki: float = _f(0.005, "PID integral gain", "1/s^3")
     pid_kd: float = _f(1.0, "PID derivative gain (on the filtered measurement)", "1/s")
     pid_tau: float = _f(2.0, "PID derivative filter time constant", "s", min=0.0)
+    disturbance_tau: float = _f(30.0, "low-pass time constant of the applied force whose mean the "
+                                "observer takes as the hydrodynamic force it balances (0: off)",
+                                "s", min=0.0)
     accel_max: float = _f(0.2, "limit of the commanded acceleration per earth axis", "m/s^2")
     allocation: AllocationGains = _f(None, "thrust/gimbal/fin allocation ([controller.allocation])",
                                      factory=AllocationGains)
@@ -122,6 +137,7 @@ class Autopilot:
         self._thrust_mean = params["thrust_tau"] / self.period * (1.0 - self._thrust_decay)
         self.thrust_state = 0.0           # predicted thrust (after the lag) at the period's start
         self.u_applied = np.zeros(3)      # acceleration applied over the last period (error coords)
+        self.F_hydro = np.zeros(3)        # estimated persistent hydrodynamic force (NED, N)
         self.n_steps = 0                  # control periods run
         self.n_saturated = 0              # ... of which saturated
         self._started = False
@@ -172,6 +188,12 @@ class Autopilot:
         cb = math.cos(b_)
         F_thr = R @ np.array([T_mean * math.cos(a_) * cb, T_mean * math.sin(a_) * cb,
                               -T_mean * math.sin(b_)]) - self._ff
+        if c.disturbance_tau > 0:
+            # the persistent hydrodynamic force (current drag, the crab's induced and cross-flow
+            # drag) is minus the slow mean of the applied force: the vehicle does not accelerate
+            # on average. The observer is told the net of the two (see the module docstring).
+            self.F_hydro += dt / (c.disturbance_tau + dt) * (-F_thr - self.F_hydro)
+            F_thr = F_thr + self.F_hydro
         self.u_applied = np.linalg.solve(M_e, F_thr) - a_ref
         if c.kind == "pid":
             # anti-windup beyond the PID's own output clamp: where the thruster delivered less
