@@ -53,7 +53,10 @@ What this allocation does (per control period)
    negative) equals the drag |X_uu| u_r^2, so u_r_hat = max(|u_hat|, sqrt(|<T_axial>| / |X_uu|)).
    The low-pass is slow (`speed_tau`, 20 s): the axial thrust also carries the x loop's
    corrections and the yaw thrust's axial part, which average out only over tens of seconds
-   (with 3 s, u_r_hat ranged 0.14-0.63 m/s in a 0.2 m/s current, and the crab gain with it).
+   (station keeping in a 0.2 m/s current, seed 1: with 3 s u_r_hat swung 0.01-0.86 m/s
+   within seconds, and the crab gain, which goes with u_r^2, with it; with 20 s it stays in
+   0.23-0.47. It still reads high, about 0.32 on average: the thrust balances the crab's
+   induced and cross-flow drag as well as the axial drag.)
    (The low-passed |T| over-estimates it badly in station keeping: there the thrust swings both
    ways around a mean of a few hundredths of a newton, and u_r_hat came out 0.4-0.6 m/s in a
    0.2 m/s current, so crab angles and fin angles were sized 4-9x too small.)
