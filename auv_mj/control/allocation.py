@@ -97,6 +97,16 @@ class AllocationGains:
                              "moment and the hull pitches toward the force", "m/s", min=0.0)
     speed_tau: float = _f(3.0, "low-pass time constant of the thrust used to estimate the "
                           "speed through the water", "s", min=0.0)
+    path_tau: float = _f(0.75, "with way on the hull points along the velocity wanted this long "
+                         "ahead, estimated velocity + path_tau * the law's acceleration (1/k2 of "
+                         "the backstepping law: its virtual velocity v_ref + alpha1)", "s",
+                         min=0.0)
+    pitch_kd_way: float = _f(4.0, "pitch damping added with way on (times the way-on weight w): the "
+                             "stiffer way-on pitch loop rang at ~1.5 rad/s with pitch_kd alone, "
+                             "the gimbal slewing end to end", "N m s/rad", min=0.0)
+    munk_comp: float = _f(1.5, "with way on, attitude stiffness added per unit of the "
+                          "destabilising Munk stiffness w |M_uw| u^2 (pitch), w |N_uv| u^2 (yaw)",
+                          "1", min=0.0)
 
 
 @dataclass
@@ -119,6 +129,7 @@ class VectoredThrustAllocation:
         self.reversible = params["thrust_min"] < 0
         self.restoring_pitch = params["zg"] * params["m"] * params["g"]   # N m per sin(theta)
         self.drag = max(abs(params["X_uu"]), 1e-6)   # kg/m: axial drag X = X_uu u|u|
+        self.mass_x = params["m"] - params["X_udot"]   # kg: surge inertia incl. added mass
         # side force per rad of crab per (m/s)^2: hull lift plus the tail force holding Munk
         self.crab_coef = abs(params["Y_uv"]) + abs(params["N_uv"]) / self.lever
         self.psi_base = None
@@ -144,9 +155,13 @@ class VectoredThrustAllocation:
         a, b = self.gimbal_sp
         self.T_filt += k * (thrust * math.cos(a) * math.cos(b) - self.T_filt)
 
-    def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None) -> ActuatorCommand:
+    def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None, v_want=None,
+                 a_max: float = math.inf) -> ActuatorCommand:
         """F_ned: wanted force (N, NED); attitude (phi, theta, psi); rate (p, q, r) body;
-        u_hat: estimated surge speed over ground (m/s); R: body->NED rotation if at hand."""
+        u_hat: estimated surge speed over ground (m/s); R: body->NED rotation if at hand;
+        v_want: the velocity (NED, m/s) the control law steers to, path_tau ahead (see
+        `path_tau`), which with way on sets the hull's direction and the speed (without it the
+        force's direction does); a_max: the law's acceleration limit (m/s^2)."""
         p, g = self.p, self.g
         phi, theta, psi = (float(a) for a in attitude)
         qr, rr = float(rate[1]), float(rate[2])
@@ -160,7 +175,11 @@ class VectoredThrustAllocation:
         self._Xb = Xb
         # speed through the water and the way-on weight
         u_r = max(abs(u_hat), math.sqrt(abs(self.T_filt) / self.drag))
-        w = min(1.0, max(0.0, (u_r - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
+        # way on is judged on the estimated surge over ground: the thrust balance behind u_r
+        # fails when the thrust is busy making vertical or lateral force (depth change on the
+        # spot: u_r came out 0.5-1 m/s at 0.05 m/s true, and the hull pitched 20 deg at rest)
+        u_way = max(0.0, float(u_hat))
+        w = min(1.0, max(0.0, (u_way - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
         self.u_r, self.way = u_r, w
         # 1. heading target = base + crab. The base faces the persistent push (slow filter): in a
         #    current, into the flow. Lateral corrections do not turn the hull toward them (a
@@ -179,22 +198,49 @@ class VectoredThrustAllocation:
         if math.hypot(*self.F_slow) > g.force_deadband:   # weathervane, at most base_rate_max
             turn = float(wrap_angle(math.atan2(self.F_slow[1], self.F_slow[0]) - self.psi_base))
             self.psi_base += _clip(turn, g.base_rate_max * dt)
+        fx_way = Xb
         Gn, Ge, Gd = self.F_filt
         Gh = math.hypot(Gn, Ge)
         F_perp = -Gn * math.sin(self.psi_base) + Ge * math.cos(self.psi_base)
         crab_gain = self.crab_coef * max(u_r, g.crab_speed_min) ** 2      # N per rad of crab
         self.psi_ref = self.psi_base + _clip(F_perp / crab_gain, g.crab_max)
         theta_f = math.atan2(-Gd, Gh) if math.hypot(Gh, Gd) > g.force_deadband else 0.0
+        if v_want is not None and w > 0.0:
+            # With way on the hull goes where it points: aim it along the velocity the law
+            # wants. (The force's elevation atan2(Fd, Fh) asked for the full pitch limit at
+            # 0.1-0.3 m of depth error: an outer loop far too stiff for the pitch dynamics,
+            # which porpoised.)
+            vw = [float(v) for v in v_want]
+            vh = math.hypot(vw[0], vw[1])
+            theta_f = math.atan2(-vw[2], vh)
+            # ... and pushes for the wanted speed along the hull, not for the force's
+            # projection on it: in a turn the projection brakes (at a 90 deg corner the force
+            # is all across), the vehicle fell below way_speed_lo before the turn was done,
+            # dropped into low-speed steering and stopped.
+            dv = (math.hypot(vh, vw[2]) - u_way) / max(g.path_tau, dt)
+            fx_way = self.mass_x * max(-a_max, min(a_max, dv))
+            if vh > 1e-3:
+                psi_way = math.atan2(vw[1], vw[0])
+                self.psi_base += w * float(wrap_angle(psi_way - self.psi_base))
+                self.psi_ref += w * float(wrap_angle(psi_way - self.psi_ref))
         self.theta_ref = w * max(-g.pitch_max, min(g.pitch_max, theta_f))
         # 2. attitude moments (body FRD): N about z (yaw), M about y (pitch). Heading: a yaw
         #    rate toward the target, limited to yaw_rate_max (the moment at hand is small: a
         #    saturated PD would overshoot), then a rate loop.
+        #    With way on the Munk moment (M_uw u w, N_uv u v) turns the hull away from the flow
+        #    with a stiffness of ~24 u^2 N m/rad (11.8 at 0.7 m/s: more than the hydrostatic
+        #    5.9 plus pitch_kp): the attitude stiffness grows with u^2 to stay ahead of it.
+        #    (With way on only: at station keeping the extra heading stiffness on a noisy ground
+        #    speed cost 0.1 m of rms.)
+        uw2 = w * u_way * u_way
+        kp_psi = g.heading_kp + g.munk_comp * abs(p["N_uv"]) * uw2
+        kp_theta = g.pitch_kp + g.munk_comp * abs(p["M_uw"]) * uw2
         r_ref = 0.0
         if g.heading_kd > 0:
-            r_ref = g.heading_kp / g.heading_kd * float(wrap_angle(self.psi_ref - psi))
+            r_ref = kp_psi / g.heading_kd * float(wrap_angle(self.psi_ref - psi))
             r_ref = max(-g.yaw_rate_max, min(g.yaw_rate_max, r_ref))
         N_d = g.heading_kd * (r_ref - rr)
-        M_d = (g.pitch_kp * (self.theta_ref - theta) - g.pitch_kd * qr
+        M_d = (kp_theta * (self.theta_ref - theta) - (g.pitch_kd + w * g.pitch_kd_way) * qr
                + self.restoring_pitch * math.sin(self.theta_ref))
         # 3. fins first, on the speed through the water
         uu = u_r * u_r
@@ -207,7 +253,7 @@ class VectoredThrustAllocation:
         N_rest = N_d - p["N_uudr"] * uu * dr
         M_rest = M_d - p["M_uuds"] * uu * ds
         # 4. the force wanted at the tail (body FRD): axial, lateral for yaw, vertical
-        fx = Xb
+        fx = (1.0 - w) * Xb + w * fx_way
         fy = -N_rest / self.lever
         fz = (1.0 - w) * Zb + w * (M_rest / self.lever)
         F = math.sqrt(fx * fx + fy * fy + fz * fz)

@@ -125,6 +125,7 @@ class Autopilot:
         self.n_steps = 0                  # control periods run
         self.n_saturated = 0              # ... of which saturated
         self._started = False
+        self._v_ref = np.zeros(3)         # reference velocity of the last period
 
     def step(self, t: float, readings: dict) -> ControlOutput | None:
         """One control period at time t. Returns None until every sensor has reported once."""
@@ -140,12 +141,21 @@ class Autopilot:
             self._started = True
             l1h, l2h = self.observer.l1_hat, self.observer.l2_hat
         else:
+            # a corner of the reference path steps v_ref; the vehicle's velocity does not, so the
+            # error rate l2 steps by -dv_ref (the impulse of a_ref, which eq. 12's input -a_ref
+            # would carry in continuous time). Without this v_hat = l2^ + v_ref jumped at a 90 deg
+            # corner to near zero surge for the observer's ~3 s transient: the allocation then
+            # took the vehicle for stopped and dropped out of way-on steering.
+            self.observer.l2_hat = self.observer.l2_hat - (v_ref - self._v_ref)
             l1h, l2h = self.observer.step(y, self.u_applied, dt)
+        self._v_ref = np.array(v_ref, float)
         xi, P = 1.0, 1.0
         if c.kind == "pid":
             u_free = self.pid.step(y, dt)
         else:
             u_free = self.law.control(l1h, l2h)
+        u_law = u_free                 # before the gate: it steers the hull (fins are not gated)
+        if c.kind != "pid":
             if self.gate is not None:
                 u_free = self.gate.step(t, u_free)
                 xi, P = float(self.gate.xi), float(self.gate.P)
@@ -157,7 +167,8 @@ class Autopilot:
         F_ned = M_e @ a_cmd + self._ff
         v_hat = l2h + v_ref
         u_hat = float(R[:, 0] @ v_hat)                     # estimated surge speed over ground
-        cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt)
+        v_want = v_hat + self.alloc.g.path_tau * (u_law + a_ref)   # with way on: where to point
+        cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt, v_want=v_want, a_max=c.accel_max)
         thruster_on = not (self.gate is not None and xi == 0.0 and c.K0 == 0.0)
         if not thruster_on:
             cmd.thrust = 0.0
