@@ -101,6 +101,10 @@ class AllocationGains:
                          "ahead, estimated velocity + path_tau * the law's acceleration (1/k2 of "
                          "the backstepping law: its virtual velocity v_ref + alpha1)", "s",
                          min=0.0)
+    drift_tau: float = _f(10.0, "with way on, low-pass time constant of the drift (estimated "
+                          "velocity across the hull) the heading is crabbed against", "s", min=0.0)
+    drift_rate_max: float = _f(0.05, "the drift is not updated at a larger yaw rate (the hull "
+                               "slips in a turn)", "rad/s", min=0.0)
     pitch_kd_way: float = _f(4.0, "pitch damping added with way on (times the way-on weight w): the "
                              "stiffer way-on pitch loop rang at ~1.5 rad/s with pitch_kd alone, "
                              "the gimbal slewing end to end", "N m s/rad", min=0.0)
@@ -142,6 +146,7 @@ class VectoredThrustAllocation:
         self.T_filt = 0.0                       # low-passed applied thrust (N)
         self.u_r = 0.0                          # last estimate of the speed through the water
         self.way = 0.0                          # last way-on weight w
+        self.drift_ne = [0.0, 0.0]              # drift seen with way on (m/s, north, east)
         self._Xb = 0.0                          # last force projection on the hull axis (N)
 
     def reset(self, psi0: float) -> None:
@@ -156,12 +161,13 @@ class VectoredThrustAllocation:
         self.T_filt += k * (thrust * math.cos(a) * math.cos(b) - self.T_filt)
 
     def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None, v_want=None,
-                 a_max: float = math.inf) -> ActuatorCommand:
+                 a_max: float = math.inf, v_hat=None) -> ActuatorCommand:
         """F_ned: wanted force (N, NED); attitude (phi, theta, psi); rate (p, q, r) body;
         u_hat: estimated surge speed over ground (m/s); R: body->NED rotation if at hand;
         v_want: the velocity (NED, m/s) the control law steers to, path_tau ahead (see
         `path_tau`), which with way on sets the hull's direction and the speed (without it the
-        force's direction does); a_max: the law's acceleration limit (m/s^2)."""
+        force's direction does); a_max: the law's acceleration limit (m/s^2); v_hat: estimated
+        velocity over ground (NED, m/s), whose course against the heading is the drift."""
         p, g = self.p, self.g
         phi, theta, psi = (float(a) for a in attitude)
         qr, rr = float(rate[1]), float(rate[2])
@@ -220,7 +226,20 @@ class VectoredThrustAllocation:
             dv = (math.hypot(vh, vw[2]) - u_way) / max(g.path_tau, dt)
             fx_way = self.mass_x * max(-a_max, min(a_max, dv))
             if vh > 1e-3:
-                psi_way = math.atan2(vw[1], vw[0])
+                # The hull heads where the wanted velocity over ground minus the drift is: in a
+                # cross current the heading is crabbed into it. The drift (the current, as far
+                # as it is seen) is the estimated velocity across the hull, low-passed in the
+                # earth frame along the hull's starboard axis only (sideslip through the water
+                # is ~0 in straight flight; along the hull it cannot be told from speed), and
+                # not while turning (the hull slips in a turn); after a corner the component
+                # seen on the old leg holds.
+                if v_hat is not None and abs(rr) < g.drift_rate_max:
+                    n_e, n_n = math.cos(psi), -math.sin(psi)      # starboard axis (E, N)
+                    slip = (float(v_hat[0]) - self.drift_ne[0]) * n_n + \
+                        (float(v_hat[1]) - self.drift_ne[1]) * n_e
+                    k = w * dt / (g.drift_tau + dt) * slip
+                    self.drift_ne = [self.drift_ne[0] + k * n_n, self.drift_ne[1] + k * n_e]
+                psi_way = math.atan2(vw[1] - self.drift_ne[1], vw[0] - self.drift_ne[0])
                 self.psi_base += w * float(wrap_angle(psi_way - self.psi_base))
                 self.psi_ref += w * float(wrap_angle(psi_way - self.psi_ref))
         self.theta_ref = w * max(-g.pitch_max, min(g.pitch_max, theta_f))

@@ -168,7 +168,8 @@ class Autopilot:
         v_hat = l2h + v_ref
         u_hat = float(R[:, 0] @ v_hat)                     # estimated surge speed over ground
         v_want = v_hat + self.alloc.g.path_tau * (u_law + a_ref)   # with way on: where to point
-        cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt, v_want=v_want, a_max=c.accel_max)
+        cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt, v_want=v_want, a_max=c.accel_max,
+                                  v_hat=v_hat)
         thruster_on = not (self.gate is not None and xi == 0.0 and c.K0 == 0.0)
         if not thruster_on:
             cmd.thrust = 0.0
