@@ -183,8 +183,13 @@ class VectoredThrustAllocation:
         u_r = max(abs(u_hat), math.sqrt(abs(self.T_filt) / self.drag))
         # way on is judged on the estimated surge over ground: the thrust balance behind u_r
         # fails when the thrust is busy making vertical or lateral force (depth change on the
-        # spot: u_r came out 0.5-1 m/s at 0.05 m/s true, and the hull pitched 20 deg at rest)
+        # spot: u_r came out 0.5-1 m/s at 0.05 m/s true, and the hull pitched 20 deg at rest);
+        # on the horizontal speed, not the surge, where the velocity is at hand: in a turn the
+        # hull slips, the surge dropped below way_speed_lo and the turn fell into low-speed
+        # steering half-way round
         u_way = max(0.0, float(u_hat))
+        if v_hat is not None:
+            u_way = max(u_way, math.hypot(float(v_hat[0]), float(v_hat[1])))
         w = min(1.0, max(0.0, (u_way - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
         self.u_r, self.way = u_r, w
         # 1. heading target = base + crab. The base faces the persistent push (slow filter): in a
