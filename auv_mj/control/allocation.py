@@ -101,6 +101,8 @@ class AllocationGains:
                          "ahead, estimated velocity + path_tau * the law's acceleration (1/k2 of "
                          "the backstepping law: its virtual velocity v_ref + alpha1)", "s",
                          min=0.0)
+    path_lead: float = _f(3.0, "with way on the hull steers for the reference velocity this far "
+                          "ahead (a 90 deg corner takes ~5 s at yaw_rate_max)", "s", min=0.0)
     drift_tau: float = _f(10.0, "with way on, low-pass time constant of the drift (estimated "
                           "velocity across the hull) the heading is crabbed against", "s", min=0.0)
     drift_rate_max: float = _f(0.05, "the drift is not updated at a larger yaw rate (the hull "

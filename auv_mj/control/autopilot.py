@@ -167,7 +167,12 @@ class Autopilot:
         F_ned = M_e @ a_cmd + self._ff
         v_hat = l2h + v_ref
         u_hat = float(R[:, 0] @ v_hat)                     # estimated surge speed over ground
-        v_want = v_hat + self.alloc.g.path_tau * (u_law + a_ref)   # with way on: where to point
+        # with way on: where to point. A corner of the path turns the reference's velocity at
+        # once, the hull at yaw_rate_max: the turn starts path_lead early, on the velocity the
+        # reference will have then (the law's position error still pulls toward the reference)
+        g_a = self.alloc.g
+        v_lead = self.reference(t + g_a.path_lead)[1] - v_ref if g_a.path_lead > 0 else 0.0
+        v_want = v_hat + g_a.path_tau * (u_law + a_ref) + v_lead
         cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt, v_want=v_want, a_max=c.accel_max,
                                   v_hat=v_hat)
         thruster_on = not (self.gate is not None and xi == 0.0 and c.K0 == 0.0)
