@@ -116,6 +116,7 @@ class Autopilot:
         self.M_body = np.diag([params["m"] - params["X_udot"], params["m"] - params["Y_vdot"],
                                params["m"] - params["Z_wdot"]])
         self.net_buoyancy = params["B_minus_W"]
+        self._drag = params["X_uu"]        # kg/m: axial drag X = X_uu u|u| (X_uu < 0)
         self._ff = np.array([0.0, 0.0, self.net_buoyancy])
         # the thruster's own limits, mirrored to predict what it will apply (for the observer)
         self._thrust_decay = math.exp(-self.period / params["thrust_tau"])
@@ -187,7 +188,13 @@ class Autopilot:
         self.thrust_state = T_cmd + (self.thrust_state - T_cmd) * self._thrust_decay
         a_, b_ = self.alloc.gimbal_sp      # where the gimbal gets to this period (slew-limited)
         cb = math.cos(b_)
-        F_thr = R @ np.array([T_mean * math.cos(a_) * cb, T_mean * math.sin(a_) * cb,
+        # With way on (weight w of the allocation), plus the hull's axial drag at the estimated
+        # surge speed: it takes most of the thrust (0.8 N at 0.7 m/s), and an observer that does
+        # not know it reads the unspent thrust as acceleration, ~0.07 m/s too fast, and the
+        # vehicle trailed the reference by ~0.5 m. (At low speed the drag is through the water,
+        # in the unknown current, and tiny: left out.)
+        X_drag = self.alloc.way * self._drag * u_hat * abs(u_hat)
+        F_thr = R @ np.array([T_mean * math.cos(a_) * cb + X_drag, T_mean * math.sin(a_) * cb,
                               -T_mean * math.sin(b_)]) - self._ff
         self.u_applied = np.linalg.solve(M_e, F_thr) - a_ref
         if c.kind == "pid":
