@@ -21,8 +21,9 @@ What this allocation does (per control period)
    makes the hull's own lift work for the controller: a hull yawed by beta to the flow makes a
    side force 28.6 u_r^2 beta toward its nose (Y_uv), so at low speed in a current the lateral
    force comes mostly from small heading changes ("ferry gliding"), not from the thruster.
-   The pitch target is the elevation of the force only with way on (weight `w` below); at low
-   speed it is 0 (the hydrostatic righting moment, 5.9 N m/rad for REMUS, holds the hull level).
+   At low speed the pitch target is 0 (the hydrostatic righting moment, 5.9 N m/rad for REMUS,
+   holds the hull level). With way on (weight `w` below) the targets come from the wanted
+   velocity instead (see "With way on").
 2. Attitude moments: PD on the measured attitude and rate toward the targets (plus the
    hydrostatic pitch moment fed forward); roll is left to the righting moment (CG below CB).
 3. Fins first. Rudders and stern planes give N = N_uudr u_r^2 dr, M = M_uuds u_r^2 ds; they act
@@ -42,11 +43,27 @@ What this allocation does (per control period)
    (w = 0: the righting moment, 5.9 N m/rad, keeps the hull level against the moment l Z that
    comes with it; pitching the hull instead would first push the wrong way) and the pitch
    moment the stern planes cannot make with way on (w = 1), where the pitched hull carries
-   the vertical force. w = clip((u_r_hat - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1).
+   the vertical force. w = clip((u_way - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1),
+   u_way the estimated horizontal speed over ground (not u_r: the thrust balance behind u_r
+   fails while the thrust makes vertical force, and in a turn the surge drops with the slip).
 5. Thrust along where the thruster points. The gimbal slews at most gimbal_rate_max, so the
    thrust is f's projection on the direction the gimbal will have reached this period
    (never negative for a one-way propeller): while the gimbal swings round, the thruster does
    not push the wrong way. The yaw target is taken modulo 2 pi nearest to where the gimbal is.
+
+With way on
+-----------
+The hull goes where it points, and the Munk moment (~24 u^2 N m/rad, more than the hydrostatic
+righting) turns it away from the flow. So (w-weighted, blended into the low-speed targets):
+* heading and pitch targets are the direction of the velocity the law wants, v_want = v_hat +
+  path_tau * u_law (path_tau = 1/k2: the backstepping's virtual velocity v_ref + alpha1), plus
+  the reference's velocity change path_lead ahead (turns start before a corner). The heading
+  is crabbed against the drift seen across the hull. (The force's elevation atan2(-Fd, Fh)
+  asked for the full pitch limit at 0.1-0.3 m of depth error and porpoised +-45 deg.)
+* the axial force asks for the wanted speed |v_want| (within the law's acceleration limit),
+  not the force's projection on the hull, which brakes in a turn;
+* attitude stiffness grows with munk_comp times the Munk stiffness, and pitch gets extra
+  damping pitch_kd_way.
 
 All inputs are measurements or estimates (attitude, rate, estimated surge speed) or what the
 controller itself commanded; no true state and no current is used.

@@ -5,7 +5,8 @@ measured), u = commanded acceleration. Each control period:
 
 1. one high-gain observer per axis (eq. 12) updates (l1^, l2^) from the measured position error
    and the acceleration the thruster actually applied over the last period (so saturation and
-   gating do not wind the estimate up);
+   gating do not wind the estimate up), with way on less the hull's axial drag at the estimated
+   surge; at a corner of the reference path l2^ steps with v_ref;
 2. the control law gives u per axis: backstepping (eq. 26/32), gated by the probability gain
    (eqs. 29-31; one Bernoulli xi for the one thruster), or the PID baseline;
 3. the acceleration becomes an earth-frame force through the nominal inertia including added
