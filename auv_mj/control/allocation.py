@@ -21,8 +21,9 @@ What this allocation does (per control period)
    makes the hull's own lift work for the controller: a hull yawed by beta to the flow makes a
    side force 28.6 u_r^2 beta toward its nose (Y_uv), so at low speed in a current the lateral
    force comes mostly from small heading changes ("ferry gliding"), not from the thruster.
-   The pitch target is the elevation of the force only with way on (weight `w` below); at low
-   speed it is 0 (the hydrostatic righting moment, 5.9 N m/rad for REMUS, holds the hull level).
+   At low speed the pitch target is 0 (the hydrostatic righting moment, 5.9 N m/rad for REMUS,
+   holds the hull level). With way on (weight `w` below) the targets come from the wanted
+   velocity instead (see "With way on").
    Station keeping (no way on, weight w = 0 below) splits the heading into two parts that
    must not both answer the lateral demand:
    - the base heading psi_base is the flow direction. It is estimated as the heading the crab
@@ -69,11 +70,27 @@ What this allocation does (per control period)
    (w = 0: the righting moment, 5.9 N m/rad, keeps the hull level against the moment l Z that
    comes with it; pitching the hull instead would first push the wrong way) and the pitch
    moment the stern planes cannot make with way on (w = 1), where the pitched hull carries
-   the vertical force. w = clip((u_r_hat - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1).
+   the vertical force. w = clip((u_way - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1),
+   u_way the estimated horizontal speed over ground (not u_r: the thrust balance behind u_r
+   fails while the thrust makes vertical force, and in a turn the surge drops with the slip).
 5. Thrust along where the thruster points. The gimbal slews at most gimbal_rate_max, so the
    thrust is f's projection on the direction the gimbal will have reached this period
    (never negative for a one-way propeller): while the gimbal swings round, the thruster does
    not push the wrong way. The yaw target is taken modulo 2 pi nearest to where the gimbal is.
+
+With way on
+-----------
+The hull goes where it points, and the Munk moment (~24 u^2 N m/rad, more than the hydrostatic
+righting) turns it away from the flow. So (w-weighted, blended into the low-speed targets):
+* heading and pitch targets are the direction of the velocity the law wants, v_want = v_hat +
+  path_tau * u_law (path_tau = 1/k2: the backstepping's virtual velocity v_ref + alpha1), plus
+  the reference's velocity change path_lead ahead (turns start before a corner). The heading
+  is crabbed against the drift seen across the hull. (The force's elevation atan2(-Fd, Fh)
+  asked for the full pitch limit at 0.1-0.3 m of depth error and porpoised +-45 deg.)
+* the axial force asks for the wanted speed |v_want| (within the law's acceleration limit),
+  not the force's projection on the hull, which brakes in a turn;
+* attitude stiffness grows with munk_comp times the Munk stiffness, and pitch gets extra
+  damping pitch_kd_way.
 
 All inputs are measurements or estimates (attitude, rate, estimated surge speed) or what the
 controller itself commanded; no true state and no current is used.
@@ -131,6 +148,22 @@ class AllocationGains:
                               "rad", min=0.0, max=3.1416)
     crab_gain_scale: float = _f(2.0, "the crab angle is sized for this multiple of the modelled "
                                 "side force per rad (> 1: a softer lateral loop)", "1", min=0.01)
+    path_tau: float = _f(0.75, "with way on the hull points along the velocity wanted this long "
+                         "ahead, estimated velocity + path_tau * the law's acceleration (1/k2 of "
+                         "the backstepping law: its virtual velocity v_ref + alpha1)", "s",
+                         min=0.0)
+    path_lead: float = _f(3.0, "with way on the hull steers for the reference velocity this far "
+                          "ahead (a 90 deg corner takes ~5 s at yaw_rate_max)", "s", min=0.0)
+    drift_tau: float = _f(10.0, "with way on, low-pass time constant of the drift (estimated "
+                          "velocity across the hull) the heading is crabbed against", "s", min=0.0)
+    drift_rate_max: float = _f(0.05, "the drift is not updated at a larger yaw rate (the hull "
+                               "slips in a turn)", "rad/s", min=0.0)
+    pitch_kd_way: float = _f(4.0, "pitch damping added with way on (times the way-on weight w): the "
+                             "stiffer way-on pitch loop rang at ~1.5 rad/s with pitch_kd alone, "
+                             "the gimbal slewing end to end", "N m s/rad", min=0.0)
+    munk_comp: float = _f(1.5, "with way on, attitude stiffness added per unit of the "
+                          "destabilising Munk stiffness w |M_uw| u^2 (pitch), w |N_uv| u^2 (yaw)",
+                          "1", min=0.0)
 
 
 @dataclass
@@ -153,6 +186,7 @@ class VectoredThrustAllocation:
         self.reversible = params["thrust_min"] < 0
         self.restoring_pitch = params["zg"] * params["m"] * params["g"]   # N m per sin(theta)
         self.drag = max(abs(params["X_uu"]), 1e-6)   # kg/m: axial drag X = X_uu u|u|
+        self.mass_x = params["m"] - params["X_udot"]   # kg: surge inertia incl. added mass
         # side force per rad of crab per (m/s)^2: hull lift plus the tail force holding Munk
         self.crab_coef = abs(params["Y_uv"]) + abs(params["N_uv"]) / self.lever
         self.psi_base = None
@@ -165,6 +199,7 @@ class VectoredThrustAllocation:
         self.T_filt = 0.0                       # low-passed applied thrust (N)
         self.u_r = 0.0                          # last estimate of the speed through the water
         self.way = 0.0                          # last way-on weight w
+        self.drift_ne = [0.0, 0.0]              # drift seen with way on (m/s, north, east)
         self._Xb = 0.0                          # last force projection on the hull axis (N)
 
     def reset(self, psi0: float) -> None:
@@ -178,9 +213,14 @@ class VectoredThrustAllocation:
         a, b = self.gimbal_sp
         self.T_filt += k * (thrust * math.cos(a) * math.cos(b) - self.T_filt)
 
-    def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None) -> ActuatorCommand:
+    def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None, v_want=None,
+                 a_max: float = math.inf, v_hat=None) -> ActuatorCommand:
         """F_ned: wanted force (N, NED); attitude (phi, theta, psi); rate (p, q, r) body;
-        u_hat: estimated surge speed over ground (m/s); R: body->NED rotation if at hand."""
+        u_hat: estimated surge speed over ground (m/s); R: body->NED rotation if at hand;
+        v_want: the velocity (NED, m/s) the control law steers to, path_tau ahead (see
+        `path_tau`), which with way on sets the hull's direction and the speed (without it the
+        force's direction does); a_max: the law's acceleration limit (m/s^2); v_hat: estimated
+        velocity over ground (NED, m/s), whose course against the heading is the drift."""
         p, g = self.p, self.g
         phi, theta, psi = (float(a) for a in attitude)
         qr, rr = float(rate[1]), float(rate[2])
@@ -194,7 +234,16 @@ class VectoredThrustAllocation:
         self._Xb = Xb
         # speed through the water and the way-on weight
         u_r = max(abs(u_hat), math.sqrt(abs(self.T_filt) / self.drag))
-        w = min(1.0, max(0.0, (u_r - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
+        # way on is judged on the estimated surge over ground: the thrust balance behind u_r
+        # fails when the thrust is busy making vertical or lateral force (depth change on the
+        # spot: u_r came out 0.5-1 m/s at 0.05 m/s true, and the hull pitched 20 deg at rest);
+        # on the horizontal speed, not the surge, where the velocity is at hand: in a turn the
+        # hull slips, the surge dropped below way_speed_lo and the turn fell into low-speed
+        # steering half-way round
+        u_way = max(0.0, float(u_hat))
+        if v_hat is not None:
+            u_way = max(u_way, math.hypot(float(v_hat[0]), float(v_hat[1])))
+        w = min(1.0, max(0.0, (u_way - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
         self.u_r, self.way = u_r, w
         # 1. heading target = base + crab. The base faces the persistent push (slow filter): in a
         #    current, into the flow. Lateral corrections do not turn the hull toward them (a
@@ -218,22 +267,62 @@ class VectoredThrustAllocation:
         if g.base_tau > 0:           # the base absorbs the crab: it settles on the flow direction
             crab = wrap_scalar(self.psi_ref - self.psi_base)
             self.psi_base += (1.0 - w) * dt / (g.base_tau + dt) * crab
+        fx_way = Xb
         Gn, Ge, Gd = self.F_filt
         Gh = math.hypot(Gn, Ge)
         F_perp = -Gn * math.sin(self.psi_base) + Ge * math.cos(self.psi_base)
         crab_gain = g.crab_gain_scale * self.crab_coef * max(u_r, g.crab_speed_min) ** 2  # N/rad
         self.psi_ref = self.psi_base + _clip(F_perp / crab_gain, g.crab_max)
         theta_f = math.atan2(-Gd, Gh) if math.hypot(Gh, Gd) > g.force_deadband else 0.0
+        if v_want is not None and w > 0.0:
+            # With way on the hull goes where it points: aim it along the velocity the law
+            # wants. (The force's elevation atan2(Fd, Fh) asked for the full pitch limit at
+            # 0.1-0.3 m of depth error: an outer loop far too stiff for the pitch dynamics,
+            # which porpoised.)
+            vw = [float(v) for v in v_want]
+            vh = math.hypot(vw[0], vw[1])
+            theta_f = math.atan2(-vw[2], vh)
+            # ... and pushes for the wanted speed along the hull, not for the force's
+            # projection on it: in a turn the projection brakes (at a 90 deg corner the force
+            # is all across), the vehicle fell below way_speed_lo before the turn was done,
+            # dropped into low-speed steering and stopped.
+            dv = (math.hypot(vh, vw[2]) - u_way) / max(g.path_tau, dt)
+            fx_way = self.mass_x * max(-a_max, min(a_max, dv))
+            if vh > 1e-3:
+                # The hull heads where the wanted velocity over ground minus the drift is: in a
+                # cross current the heading is crabbed into it. The drift (the current, as far
+                # as it is seen) is the estimated velocity across the hull, low-passed in the
+                # earth frame along the hull's starboard axis only (sideslip through the water
+                # is ~0 in straight flight; along the hull it cannot be told from speed), and
+                # not while turning (the hull slips in a turn); after a corner the component
+                # seen on the old leg holds.
+                if v_hat is not None and abs(rr) < g.drift_rate_max:
+                    n_e, n_n = math.cos(psi), -math.sin(psi)      # starboard axis (E, N)
+                    slip = (float(v_hat[0]) - self.drift_ne[0]) * n_n + \
+                        (float(v_hat[1]) - self.drift_ne[1]) * n_e
+                    k = w * dt / (g.drift_tau + dt) * slip
+                    self.drift_ne = [self.drift_ne[0] + k * n_n, self.drift_ne[1] + k * n_e]
+                psi_way = math.atan2(vw[1] - self.drift_ne[1], vw[0] - self.drift_ne[0])
+                self.psi_base += w * wrap_scalar(psi_way - self.psi_base)
+                self.psi_ref += w * wrap_scalar(psi_way - self.psi_ref)
         self.theta_ref = w * max(-g.pitch_max, min(g.pitch_max, theta_f))
         # 2. attitude moments (body FRD): N about z (yaw), M about y (pitch). Heading: a yaw
         #    rate toward the target, limited to yaw_rate_max (the moment at hand is small: a
         #    saturated PD would overshoot), then a rate loop.
+        #    With way on the Munk moment (M_uw u w, N_uv u v) turns the hull away from the flow
+        #    with a stiffness of ~24 u^2 N m/rad (11.8 at 0.7 m/s: more than the hydrostatic
+        #    5.9 plus pitch_kp): the attitude stiffness grows with u^2 to stay ahead of it.
+        #    (With way on only: at station keeping the extra heading stiffness on a noisy ground
+        #    speed cost 0.1 m of rms.)
+        uw2 = w * u_way * u_way
+        kp_psi = g.heading_kp + g.munk_comp * abs(p["N_uv"]) * uw2
+        kp_theta = g.pitch_kp + g.munk_comp * abs(p["M_uw"]) * uw2
         r_ref = 0.0
         if g.heading_kd > 0:
-            r_ref = g.heading_kp / g.heading_kd * wrap_scalar(self.psi_ref - psi)
+            r_ref = kp_psi / g.heading_kd * wrap_scalar(self.psi_ref - psi)
             r_ref = max(-g.yaw_rate_max, min(g.yaw_rate_max, r_ref))
         N_d = g.heading_kd * (r_ref - rr)
-        M_d = (g.pitch_kp * (self.theta_ref - theta) - g.pitch_kd * qr
+        M_d = (kp_theta * (self.theta_ref - theta) - (g.pitch_kd + w * g.pitch_kd_way) * qr
                + self.restoring_pitch * math.sin(self.theta_ref))
         # 3. fins first, on the speed through the water
         uu = u_r * u_r
@@ -246,7 +335,7 @@ class VectoredThrustAllocation:
         N_rest = N_d - p["N_uudr"] * uu * dr
         M_rest = M_d - p["M_uuds"] * uu * ds
         # 4. the force wanted at the tail (body FRD): axial, lateral for yaw, vertical
-        fx = Xb
+        fx = (1.0 - w) * Xb + w * fx_way
         fy = -N_rest / self.lever
         fz = (1.0 - w) * Zb + w * (M_rest / self.lever)
         F = math.sqrt(fx * fx + fy * fy + fz * fz)

@@ -6,7 +6,8 @@ measured), u = commanded acceleration. Each control period:
 1. one high-gain observer per axis (eq. 12) updates (l1^, l2^) from the measured position error
    and the acceleration the thruster actually applied over the last period (so saturation and
    gating do not wind the estimate up), plus the persistent hydrodynamic force it balances
-   (below);
+   (below) and, with way on, less the hull's axial drag at the estimated surge; at a corner of
+   the reference path l2^ steps with v_ref;
 2. the control law gives u per axis: backstepping (eq. 26/32), gated by the probability gain
    (eqs. 29-31; one Bernoulli xi for the one thruster), or the PID baseline;
 3. the acceleration becomes an earth-frame force through the nominal inertia including added
@@ -143,6 +144,7 @@ class Autopilot:
         self._m_body = (params["m"] - params["X_udot"], params["m"] - params["Y_vdot"],
                         params["m"] - params["Z_wdot"])     # nominal inertia per body axis (kg)
         self.net_buoyancy = params["B_minus_W"]             # fed forward along NED z (N)
+        self._drag = params["X_uu"]        # kg/m: axial drag X = X_uu u|u| (X_uu < 0)
         # the thruster's own limits, mirrored to predict what it will apply (for the observer)
         self._thrust_decay = math.exp(-self.period / params["thrust_tau"])
         self._thrust_mean = params["thrust_tau"] / self.period * (1.0 - self._thrust_decay)
@@ -152,6 +154,7 @@ class Autopilot:
         self.n_steps = 0                  # control periods run
         self.n_saturated = 0              # ... of which saturated
         self._started = False
+        self._v_ref = np.zeros(3)         # reference velocity of the last period
 
     def step(self, t: float, readings: dict) -> ControlOutput | None:
         """One control period at time t. Returns None until every sensor has reported once."""
@@ -167,12 +170,20 @@ class Autopilot:
             self._started = True
             l1h, l2h = self.observer.l1_hat, self.observer.l2_hat
         else:
+            # a corner of the reference path steps v_ref; the vehicle's velocity does not, so the
+            # error rate l2 steps by -dv_ref (the impulse of a_ref, which eq. 12's input -a_ref
+            # would carry in continuous time). Without this v_hat = l2^ + v_ref jumped at a 90 deg
+            # corner to near zero surge for the observer's ~3 s transient: the allocation then
+            # took the vehicle for stopped and dropped out of way-on steering.
+            self.observer.l2_hat = self.observer.l2_hat - (v_ref - self._v_ref)
             l1h, l2h = self.observer.step(y, self.u_applied, dt)
+        self._v_ref = np.array(v_ref, float)
         xi, P = 1.0, 1.0
+        # u_law (before the gate) steers the hull with way on: the fins are not gated
         if c.kind == "pid":
-            u_free = self.pid.step(y, dt)
+            u_free = u_law = self.pid.step(y, dt)
         else:
-            u_free = self.law.control(l1h, l2h)
+            u_free = u_law = self.law.control(l1h, l2h)
             if self.gate is not None:
                 u_free = self.gate.step(t, u_free)
                 xi, P = float(self.gate.xi), float(self.gate.P)
@@ -190,7 +201,14 @@ class Autopilot:
         v_hat = l2h + v_ref
         vh = v_hat.tolist()
         u_hat = R[0] * vh[0] + R[3] * vh[1] + R[6] * vh[2]     # estimated surge speed over ground
-        cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt)
+        # with way on: where to point. A corner of the path turns the reference's velocity at
+        # once, the hull at yaw_rate_max: the turn starts path_lead early, on the velocity the
+        # reference will have then (the law's position error still pulls toward the reference)
+        g_a = self.alloc.g
+        v_lead = self.reference(t + g_a.path_lead)[1] - v_ref if g_a.path_lead > 0 else 0.0
+        v_want = v_hat + g_a.path_tau * (u_law + a_ref) + v_lead
+        cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt, v_want=v_want, a_max=c.accel_max,
+                                  v_hat=v_hat)
         thruster_on = not (self.gate is not None and xi == 0.0 and c.K0 == 0.0)
         if not thruster_on:
             cmd.thrust = 0.0
@@ -203,7 +221,14 @@ class Autopilot:
         self.thrust_state = T_cmd + (self.thrust_state - T_cmd) * self._thrust_decay
         a_, b_ = self.alloc.gimbal_sp      # where the gimbal gets to this period (slew-limited)
         cb = math.cos(b_)
-        F_thr = _rot(R, (T_mean * math.cos(a_) * cb, T_mean * math.sin(a_) * cb, -T_mean * math.sin(b_)))
+        # With way on (weight w of the allocation), plus the hull's axial drag at the estimated
+        # surge speed: it takes most of the thrust (0.8 N at 0.7 m/s), and an observer that does
+        # not know it reads the unspent thrust as acceleration, ~0.07 m/s too fast, and the
+        # vehicle trailed the reference by ~0.5 m. (At low speed the drag is through the water,
+        # in the unknown current, and tiny: left out.)
+        X_drag = self.alloc.way * self._drag * u_hat * abs(u_hat)
+        F_thr = _rot(R, (T_mean * math.cos(a_) * cb + X_drag, T_mean * math.sin(a_) * cb,
+                         -T_mean * math.sin(b_)))
         F_thr[2] -= self.net_buoyancy
         if c.disturbance_tau > 0:
             # the persistent hydrodynamic force (current drag, the crab's induced and cross-flow
