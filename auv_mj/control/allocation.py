@@ -139,6 +139,9 @@ class AllocationGains:
                              "vertical force directly and the pitch target is 0", "m/s", min=0.0)
     way_speed_hi: float = _f(0.7, "speed through the water above which gimbal pitch makes pitch "
                              "moment and the hull pitches toward the force", "m/s", min=0.0)
+    heave_pitch_max: float = _f(0.2, "without way on, the tail's vertical force is limited to what "
+                                "pitches the hull at most this much against the righting moment "
+                                "(w = 0; faded out with way on)", "rad", min=0.0, max=1.5)
     speed_tau: float = _f(20.0, "low-pass time constant of the thrust used to estimate the "
                           "speed through the water", "s", min=0.0)
     base_tau: float = _f(60.0, "time constant at which the base heading absorbs the crab angle "
@@ -337,7 +340,12 @@ class VectoredThrustAllocation:
         # 4. the force wanted at the tail (body FRD): axial, lateral for yaw, vertical
         fx = (1.0 - w) * Xb + w * fx_way
         fy = -N_rest / self.lever
-        fz = (1.0 - w) * Zb + w * (M_rest / self.lever)
+        # at low speed the tail's vertical force also pitches the hull by l Z / (z_g W) (no fin
+        # or other moment holds it): capped so that pitch stays within heave_pitch_max (at 5 N,
+        # half of what a depth change asks, the hull stood at 40-60 deg and the thrust pointed
+        # everywhere but down)
+        Z_lo = _clip(Zb, self.restoring_pitch * math.sin(g.heave_pitch_max) / self.lever)
+        fz = (1.0 - w) * Z_lo + w * (M_rest / self.lever)
         F = math.sqrt(fx * fx + fy * fy + fz * fz)
         sp = self.gimbal_sp
         if F > 1e-9:
