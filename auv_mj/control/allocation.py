@@ -228,6 +228,8 @@ class VectoredThrustAllocation:
         phi, theta, psi = (float(a) for a in attitude)
         qr, rr = float(rate[1]), float(rate[2])
         Fn, Fe, Fd = (float(f) for f in F_ned)
+        if v_hat is not None:
+            v_hat = [float(v) for v in v_hat]
         if self.psi_ref is None:
             self.reset(psi)
         cp, sp, ct, st = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta)
@@ -245,7 +247,7 @@ class VectoredThrustAllocation:
         # steering half-way round
         u_way = max(0.0, float(u_hat))
         if v_hat is not None:
-            u_way = max(u_way, math.hypot(float(v_hat[0]), float(v_hat[1])))
+            u_way = max(u_way, math.hypot(v_hat[0], v_hat[1]))
         w = min(1.0, max(0.0, (u_way - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
         self.u_r, self.way = u_r, w
         # 1. heading target = base + crab. The base faces the persistent push (slow filter): in a
@@ -301,8 +303,7 @@ class VectoredThrustAllocation:
                 # seen on the old leg holds.
                 if v_hat is not None and abs(rr) < g.drift_rate_max:
                     n_e, n_n = math.cos(psi), -math.sin(psi)      # starboard axis (E, N)
-                    slip = (float(v_hat[0]) - self.drift_ne[0]) * n_n + \
-                        (float(v_hat[1]) - self.drift_ne[1]) * n_e
+                    slip = (v_hat[0] - self.drift_ne[0]) * n_n + (v_hat[1] - self.drift_ne[1]) * n_e
                     k = w * dt / (g.drift_tau + dt) * slip
                     self.drift_ne = [self.drift_ne[0] + k * n_n, self.drift_ne[1] + k * n_e]
                 psi_way = math.atan2(vw[1] - self.drift_ne[1], vw[0] - self.drift_ne[0])

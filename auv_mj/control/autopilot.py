@@ -177,7 +177,7 @@ class Autopilot:
             # took the vehicle for stopped and dropped out of way-on steering.
             self.observer.l2_hat = self.observer.l2_hat - (v_ref - self._v_ref)
             l1h, l2h = self.observer.step(y, self.u_applied, dt)
-        self._v_ref = np.array(v_ref, float)
+        self._v_ref = v_ref               # (a fresh array from the reference each call)
         xi, P = 1.0, 1.0
         # u_law (before the gate) steers the hull with way on: the fins are not gated
         if c.kind == "pid":
@@ -205,10 +205,11 @@ class Autopilot:
         # once, the hull at yaw_rate_max: the turn starts path_lead early, on the velocity the
         # reference will have then (the law's position error still pulls toward the reference)
         g_a = self.alloc.g
-        v_lead = self.reference(t + g_a.path_lead)[1] - v_ref if g_a.path_lead > 0 else 0.0
-        v_want = v_hat + g_a.path_tau * (u_law + a_ref) + v_lead
+        v_ahead = (self.reference(t + g_a.path_lead)[1] if g_a.path_lead > 0 else v_ref).tolist()
+        ul, vr = u_law.tolist(), v_ref.tolist()
+        v_want = [vh[i] + g_a.path_tau * (ul[i] + ar[i]) + (v_ahead[i] - vr[i]) for i in range(3)]
         cmd = self.alloc.allocate(F_ned, att, rate, u_hat, dt, v_want=v_want, a_max=c.accel_max,
-                                  v_hat=v_hat)
+                                  v_hat=vh)
         thruster_on = not (self.gate is not None and xi == 0.0 and c.K0 == 0.0)
         if not thruster_on:
             cmd.thrust = 0.0
