@@ -68,7 +68,8 @@ What this allocation does (per control period)
    the yaw moment (the only yaw authority at low speed, where the Munk moment makes the hull
    turn broadside to the flow); the vertical part is the vertical force itself at low speed
    (w = 0: the righting moment, 5.9 N m/rad, keeps the hull level against the moment l Z that
-   comes with it; pitching the hull instead would first push the wrong way) and the pitch
+   comes with it, so Z is capped at what pitches the hull heave_pitch_max; pitching the hull
+   instead would first push the wrong way) and the pitch
    moment the stern planes cannot make with way on (w = 1), where the pitched hull carries
    the vertical force. w = clip((u_way - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1),
    u_way the estimated horizontal speed over ground (not u_r: the thrust balance behind u_r
@@ -135,10 +136,12 @@ class AllocationGains:
     yaw_rate_max: float = _f(0.3, "largest yaw rate the heading loop asks for", "rad/s", min=0.0)
     fin_speed_min: float = _f(0.05, "below this estimated speed through the water the fins are "
                               "left at zero", "m/s", min=0.0)
-    way_speed_lo: float = _f(0.4, "speed through the water below which gimbal pitch makes the "
-                             "vertical force directly and the pitch target is 0", "m/s", min=0.0)
-    way_speed_hi: float = _f(0.7, "speed through the water above which gimbal pitch makes pitch "
-                             "moment and the hull pitches toward the force", "m/s", min=0.0)
+    way_speed_lo: float = _f(0.4, "estimated horizontal speed over ground below which gimbal pitch "
+                             "makes the vertical force directly and the pitch target is 0 (w = 0)",
+                             "m/s", min=0.0)
+    way_speed_hi: float = _f(0.7, "estimated horizontal speed over ground above which gimbal pitch "
+                             "makes pitch moment and the hull is aimed along its path (w = 1)",
+                             "m/s", min=0.0)
     heave_pitch_max: float = _f(0.2, "without way on, the tail's vertical force is limited to what "
                                 "pitches the hull at most this much against the righting moment "
                                 "(w = 0; faded out with way on)", "rad", min=0.0, max=1.5)
@@ -224,7 +227,6 @@ class VectoredThrustAllocation:
         `path_tau`), which with way on sets the hull's direction and the speed (without it the
         force's direction does); a_max: the law's acceleration limit (m/s^2); v_hat: estimated
         velocity over ground (NED, m/s), whose course against the heading is the drift."""
-        p, g = self.p, self.g
         phi, theta, psi = (float(a) for a in attitude)
         qr, rr = float(rate[1]), float(rate[2])
         Fn, Fe, Fd = (float(f) for f in F_ned)
@@ -237,7 +239,25 @@ class VectoredThrustAllocation:
         Xb = Fn * cp * ct + Fe * sp * ct - Fd * st
         Zb = Fn * cp * st + Fe * sp * st + Fd * ct
         self._Xb = Xb
-        # speed through the water and the way-on weight
+        u_r, u_way, w = self._speeds(u_hat, v_hat)
+        fx_way = self._targets(Fn, Fe, Fd, Xb, psi, rr, u_r, u_way, w, dt, v_want, a_max, v_hat)
+        dr, ds, N_rest, M_rest = self._moments_and_fins(theta, qr, rr, psi, u_r, u_way, w)
+        # 4. the force wanted at the tail (body FRD): axial, lateral for yaw, vertical. At low
+        # speed the tail's vertical force also pitches the hull by l Z / (z_g W) (no fin or other
+        # moment holds it): capped so that pitch stays within heave_pitch_max (at 5 N, half of
+        # what a depth change asks, the hull stood at 40-60 deg and the thrust pointed everywhere
+        # but down)
+        Z_lo = _clip(Zb, self.restoring_pitch * math.sin(self.g.heave_pitch_max) / self.lever)
+        fx = (1.0 - w) * Xb + w * fx_way
+        fy = -N_rest / self.lever
+        fz = (1.0 - w) * Z_lo + w * (M_rest / self.lever)
+        T, a_t, b_t = self._thrust_vector(fx, fy, fz, dt)
+        return ActuatorCommand(T, a_t, b_t, (dr, dr, ds, ds))
+
+    def _speeds(self, u_hat: float, v_hat) -> tuple[float, float, float]:
+        """(u_r, u_way, w): the speed through the water (fins, crab), the speed over ground that
+        judges way on, and the way-on weight."""
+        g = self.g
         u_r = max(abs(u_hat), math.sqrt(abs(self.T_filt) / self.drag))
         # way on is judged on the estimated surge over ground: the thrust balance behind u_r
         # fails when the thrust is busy making vertical or lateral force (depth change on the
@@ -250,12 +270,17 @@ class VectoredThrustAllocation:
             u_way = max(u_way, math.hypot(v_hat[0], v_hat[1]))
         w = min(1.0, max(0.0, (u_way - g.way_speed_lo) / (g.way_speed_hi - g.way_speed_lo)))
         self.u_r, self.way = u_r, w
-        # 1. heading target = base + crab. The base faces the persistent push (slow filter): in a
-        #    current, into the flow. Lateral corrections do not turn the hull toward them (a
-        #    lateral force of a few tenths of a newton against 0.07 N of drag would put it
-        #    broadside to the flow); they yaw it a little, by the crab angle whose side force
-        #    is the one wanted: hull lift Y_uv u_r^2 beta plus the tail force that holds the
-        #    Munk moment N_uv u_r^2 beta, both toward the nose side (ferry gliding).
+        return u_r, u_way, w
+
+    def _targets(self, Fn, Fe, Fd, Xb, psi, rr, u_r, u_way, w, dt, v_want, a_max, v_hat) -> float:
+        """1. Set psi_ref and theta_ref; return the axial force wanted with way on."""
+        g = self.g
+        # heading target = base + crab. The base faces the persistent push (slow filter): in a
+        # current, into the flow. Lateral corrections do not turn the hull toward them (a
+        # lateral force of a few tenths of a newton against 0.07 N of drag would put it
+        # broadside to the flow); they yaw it a little, by the crab angle whose side force
+        # is the one wanted: hull lift Y_uv u_r^2 beta plus the tail force that holds the
+        # Munk moment N_uv u_r^2 beta, both toward the nose side (ferry gliding).
         if self.F_filt is None:      # start from nothing: the first forces are transients
             self.F_filt = [0.0, 0.0, 0.0]
             self.F_slow = [0.0, 0.0]
@@ -310,14 +335,19 @@ class VectoredThrustAllocation:
                 self.psi_base += w * wrap_scalar(psi_way - self.psi_base)
                 self.psi_ref += w * wrap_scalar(psi_way - self.psi_ref)
         self.theta_ref = w * max(-g.pitch_max, min(g.pitch_max, theta_f))
-        # 2. attitude moments (body FRD): N about z (yaw), M about y (pitch). Heading: a yaw
-        #    rate toward the target, limited to yaw_rate_max (the moment at hand is small: a
-        #    saturated PD would overshoot), then a rate loop.
-        #    With way on the Munk moment (M_uw u w, N_uv u v) turns the hull away from the flow
-        #    with a stiffness of ~24 u^2 N m/rad (11.8 at 0.7 m/s: more than the hydrostatic
-        #    5.9 plus pitch_kp): the attitude stiffness grows with u^2 to stay ahead of it.
-        #    (With way on only: at station keeping the extra heading stiffness on a noisy ground
-        #    speed cost 0.1 m of rms.)
+        return fx_way
+
+    def _moments_and_fins(self, theta, qr, rr, psi, u_r, u_way, w) -> tuple:
+        """2.-3. (rudder, stern plane, yaw and pitch moment left for the tail)."""
+        p, g = self.p, self.g
+        # Attitude moments (body FRD): N about z (yaw), M about y (pitch). Heading: a yaw rate
+        # toward the target, limited to yaw_rate_max (the moment at hand is small: a saturated
+        # PD would overshoot), then a rate loop.
+        # With way on the Munk moment (M_uw u w, N_uv u v) turns the hull away from the flow
+        # with a stiffness of ~24 u^2 N m/rad (11.8 at 0.7 m/s: more than the hydrostatic
+        # 5.9 plus pitch_kp): the attitude stiffness grows with u^2 to stay ahead of it.
+        # (With way on only: at station keeping the extra heading stiffness on a noisy ground
+        # speed cost 0.1 m of rms.)
         uw2 = w * u_way * u_way
         kp_psi = g.heading_kp + g.munk_comp * abs(p["N_uv"]) * uw2
         kp_theta = g.pitch_kp + g.munk_comp * abs(p["M_uw"]) * uw2
@@ -328,7 +358,7 @@ class VectoredThrustAllocation:
         N_d = g.heading_kd * (r_ref - rr)
         M_d = (kp_theta * (self.theta_ref - theta) - (g.pitch_kd + w * g.pitch_kd_way) * qr
                + self.restoring_pitch * math.sin(self.theta_ref))
-        # 3. fins first, on the speed through the water
+        # fins first, on the speed through the water
         uu = u_r * u_r
         fin_max = p["fin_max"]
         if u_r > g.fin_speed_min:
@@ -336,17 +366,11 @@ class VectoredThrustAllocation:
             ds = _clip(M_d / (p["M_uuds"] * uu), fin_max)
         else:
             dr = ds = 0.0
-        N_rest = N_d - p["N_uudr"] * uu * dr
-        M_rest = M_d - p["M_uuds"] * uu * ds
-        # 4. the force wanted at the tail (body FRD): axial, lateral for yaw, vertical
-        fx = (1.0 - w) * Xb + w * fx_way
-        fy = -N_rest / self.lever
-        # at low speed the tail's vertical force also pitches the hull by l Z / (z_g W) (no fin
-        # or other moment holds it): capped so that pitch stays within heave_pitch_max (at 5 N,
-        # half of what a depth change asks, the hull stood at 40-60 deg and the thrust pointed
-        # everywhere but down)
-        Z_lo = _clip(Zb, self.restoring_pitch * math.sin(g.heave_pitch_max) / self.lever)
-        fz = (1.0 - w) * Z_lo + w * (M_rest / self.lever)
+        return dr, ds, N_d - p["N_uudr"] * uu * dr, M_d - p["M_uuds"] * uu * ds
+
+    def _thrust_vector(self, fx: float, fy: float, fz: float, dt: float) -> tuple:
+        """5. (thrust, gimbal yaw, gimbal pitch) for the tail force (fx, fy, fz), body FRD."""
+        p = self.p
         F = math.sqrt(fx * fx + fy * fy + fz * fz)
         sp = self.gimbal_sp
         if F > 1e-9:
@@ -370,14 +394,13 @@ class VectoredThrustAllocation:
             b_t = _clip(b_t, self.gimbal_lim[1])
         else:
             a_t, b_t = sp
-        # 5. where the gimbal will be after this period's slew, and the thrust along it
+        # where the gimbal will be after this period's slew, and the thrust along it
         step = p["gimbal_rate_max"] * dt
         for k, target in enumerate((a_t, b_t)):
             sp[k] += max(-step, min(step, target - sp[k]))
         a, b = sp
         T = (fx * math.cos(a) * math.cos(b) + fy * math.sin(a) * math.cos(b) - fz * math.sin(b))
-        T = max(p["thrust_min"], min(p["thrust_max"], T))
-        return ActuatorCommand(T, a_t, b_t, (dr, dr, ds, ds))
+        return max(p["thrust_min"], min(p["thrust_max"], T)), a_t, b_t
 
 
 def _clip(x: float, lim: float) -> float:
