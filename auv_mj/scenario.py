@@ -155,6 +155,9 @@ def find(name_or_path: str | Path) -> Path:
 def load(name_or_path: str | Path, overrides: list[str] = (), seed: int | None = None) -> dict:
     path = find(name_or_path)
     raw = load_toml(path)
+    if {"plant", "synthesis"} <= set(raw):       # the paper's example has its own schema
+        raise ConfigError(path, "", "this is a scenario of the paper's example, not of the vehicle: "
+                          f"run it with `auv-mj paper --scenario {path}`")
     sc = resolve(raw, path, overrides)
     if seed is not None:
         sc["seed"] = int(seed)

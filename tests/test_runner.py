@@ -125,6 +125,11 @@ def test_diverging_run_exits_3_and_keeps_its_partial_outputs(tmp_path, capsys):
     assert rrd.read(out / "recording.rrd").rows["world/vehicle"] == len(rows)
 
 
+def test_running_the_paper_example_points_to_auv_mj_paper(capsys, tmp_path):
+    code, _, err = run_cli(["run", "paper_example", "--out", str(tmp_path / "x"), "--quiet"], capsys)
+    assert code == 2 and "auv-mj paper --scenario" in err and "Traceback" not in err
+
+
 def test_list_and_compare(tmp_path, capsys):
     code, out, _ = run_cli(["list"], capsys)
     assert code == 0 and "station_keeping" in out and "waypoints" in out
