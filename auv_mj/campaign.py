@@ -57,6 +57,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
 
+from .build import build_id
 from .errors import BadInput
 
 EXECUTORS = ("local", "dask")
@@ -242,11 +243,16 @@ def pending(jobs: list[Job], redo: bool = False) -> tuple[list[Job], int]:
     todo, skipped = [], 0
     for job in jobs:
         d = Path(job.out)
-        if not redo and read_metrics(d) is not None:
+        m = None if redo else read_metrics(d)
+        if m is not None:
             key = scenario_mismatch(d, job.scenario)
             if key is not None:
                 raise BadInput(f"{d} holds a run of a different scenario ({key} differs): use another "
                                "--out, or --redo to run it again")
+            if m.get("auv_mj_build") != build_id():
+                raise BadInput(f"{d} holds a run made by another build of auv_mj (code or model "
+                               f"changed: {m.get('auv_mj_build', 'unknown')} vs {build_id()}): use "
+                               "another --out, or --redo to run it again")
             skipped += 1
         else:
             todo.append(job)

@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from . import __version__
+from .build import build_id
 from .control.allocation import ActuatorCommand, AllocationGains
 from .control.autopilot import Autopilot, AutopilotConfig
 from .hydro import OceanCurrent
@@ -234,6 +235,7 @@ class Simulation:
                               saturation_fraction=(self.n_sat / self.n_ctrl_steps if self.n_ctrl_steps else 0.0),
                               wall_time=wall, sim_time=sim_time)
         metrics["diverged"] = self.diverged
+        metrics["auv_mj_build"] = build_id()
         metrics["auv_mj_version"] = __version__
         return RunResult(self.sc, log, metrics, self.diverged, self.params)
 

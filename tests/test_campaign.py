@@ -95,6 +95,12 @@ def test_rerun_skips_finished_seeds_and_redoes_incomplete_ones(tmp_path, capsys)
     code, _, err = _cli(args[:-3] + ["--set", "duration=2.0", "--quiet"], capsys)
     assert code == 2 and "duration differs" in err and "--redo" in err
 
+    # ... or were made by another build of the code
+    m = json.loads(m1.read_text())
+    m1.write_text(json.dumps({**m, "auv_mj_build": "0123456789ab"}))
+    code, _, err = _cli(args, capsys)
+    assert code == 2 and "another build of auv_mj" in err and "--redo" in err
+
 
 def _flaky(job):
     """A worker that raises for one run (module level: pickled by reference into the workers)."""
