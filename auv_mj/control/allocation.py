@@ -69,7 +69,8 @@ What this allocation does (per control period)
    turn broadside to the flow); the vertical part is the vertical force itself at low speed
    (w = 0: the righting moment, 5.9 N m/rad, keeps the hull level against the moment l Z that
    comes with it, so Z is capped at what pitches the hull heave_pitch_max; pitching the hull
-   instead would first push the wrong way) and the pitch
+   instead would first push the wrong way; in a current Z is also reduced by the hull lift the
+   pitch it makes costs, `heave_lift_comp`: see allocate) and the pitch
    moment the stern planes cannot make with way on (w = 1), where the pitched hull carries
    the vertical force. w = clip((u_way - way_speed_lo) / (way_speed_hi - way_speed_lo), 0, 1),
    u_way the estimated horizontal speed over ground (not u_r: the thrust balance behind u_r
@@ -145,6 +146,9 @@ class AllocationGains:
     heave_pitch_max: float = _f(0.2, "without way on, the tail's vertical force is limited to what "
                                 "pitches the hull at most this much against the righting moment "
                                 "(w = 0; faded out with way on)", "rad", min=0.0, max=1.5)
+    heave_lift_comp: float = _f(1.0, "without way on, the tail's vertical force is reduced by this "
+                                "multiple of the hull lift (Z_uw u_r^2 theta, in magnitude) that "
+                                "the pitch it causes makes against it (0: off)", "1", min=0.0)
     speed_tau: float = _f(20.0, "low-pass time constant of the thrust used to estimate the "
                           "speed through the water", "s", min=0.0)
     base_tau: float = _f(60.0, "time constant at which the base heading absorbs the crab angle "
@@ -248,6 +252,16 @@ class VectoredThrustAllocation:
         # what a depth change asks, the hull stood at 40-60 deg and the thrust pointed everywhere
         # but down)
         Z_lo = _clip(Zb, self.restoring_pitch * math.sin(self.g.heave_pitch_max) / self.lever)
+        # ... and in a current, reduced by the hull lift its pitch costs: a tail force pushing
+        # down pitches the nose up, and the hull lifts up by |Z_uw| u_r^2 theta (cross-flow
+        # drag adds more); the Munk moment softens the pitch, so around 0.3-0.36 m/s the lift
+        # eats all of the tail force. Pushing on past that pitched the hull further the wrong way
+        # (station keeping at 0.3 m/s: tail at its cap upward, stern planes saturated, pitch
+        # -0.2..-0.3 rad, the vehicle sinking 1 m). Only the pitch the force itself makes counts.
+        if self.g.heave_lift_comp > 0:
+            pitch_made = max(0.0, theta if Z_lo > 0 else -theta)
+            lift = self.g.heave_lift_comp * abs(self.p["Z_uw"]) * self.u_r * self.u_r * pitch_made
+            Z_lo = math.copysign(max(0.0, abs(Z_lo) - lift), Z_lo)
         fx = (1.0 - w) * Xb + w * fx_way
         fy = -N_rest / self.lever
         fz = (1.0 - w) * Z_lo + w * (M_rest / self.lever)
