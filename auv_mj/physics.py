@@ -31,6 +31,11 @@ from .model import build_model, indices
 
 INTEGRATORS = ("implicitfast", "euler", "rk4")
 _T = np.diag([1.0, -1.0, -1.0])
+# the attribute holding each of the kernel's own arrays (fused.WS_PARTS; "flow" is self.flow.a)
+_WS_ATTR = {"body_wrench": "_bw", "nudot_r": "_nudot_r_prev", "hydro": "_hydro", "rhs": "_rhs",
+            "implicit": "_implicit", "MA": "_MA", "MA_flu": "_MA_flu", "c_damp": "_c_damp",
+            "c_lift": "_c_lift", "c_rest": "_c_rest", "c_am": "_c_am"}
+_EFFECT_PART = {"damping": "c_damp", "lift": "c_lift", "restoring": "c_rest"}   # effect -> part
 
 
 class VehiclePhysics:
@@ -68,8 +73,8 @@ class VehiclePhysics:
         # what the fused kernel needs: switches, coefficient vectors, M_A in FRD and FLU axes
         by_name = {e.name: e for e in self.effects}
         self._on = np.array([n in by_name for n in ("damping", "lift", "restoring")], dtype=np.bool_)
-        self._c_damp, self._c_lift, self._c_rest = (
-            by_name[n].c if n in by_name else np.zeros(1) for n in ("damping", "lift", "restoring"))
+        for n, part in _EFFECT_PART.items():
+            setattr(self, _WS_ATTR[part], by_name[n].c if n in by_name else np.zeros(1))
         am = self.added_mass
         self._am_mode = (fused.AM_OFF if am is None else
                          fused.AM_EXACT if am.mode == "exact" else fused.AM_LAGGED)
@@ -184,20 +189,16 @@ class VehiclePhysics:
 
     def _pack_kernel_data(self) -> None:
         """Move the kernel's own arrays into one buffer (fused.pack: one argument instead of
-        twelve) and rebind them, the effects' coefficients and the flow state, as its views."""
-        names = fused.WS_PARTS
-        own = {"body_wrench": self._bw, "nudot_r": self._nudot_r_prev, "hydro": self._hydro,
-               "flow": self.flow.a, "rhs": self._rhs, "implicit": self._implicit, "MA": self._MA,
-               "MA_flu": self._MA_flu, "c_damp": self._c_damp, "c_lift": self._c_lift,
-               "c_rest": self._c_rest, "c_am": self._c_am}
-        self._ws, self._lay, views = fused.pack([own[n] for n in names])
-        v = dict(zip(names, views))
-        self._bw, self._nudot_r_prev, self._hydro = v["body_wrench"], v["nudot_r"], v["hydro"]
-        self.flow = FlowState(v["flow"])
-        self._rhs, self._implicit, self._MA, self._MA_flu = v["rhs"], v["implicit"], v["MA"], v["MA_flu"]
-        self._c_damp, self._c_lift, self._c_rest, self._c_am = (v[n] for n in ("c_damp", "c_lift", "c_rest", "c_am"))
+        twelve) and rebind them, the flow state and the effects' coefficients, as its views."""
+        self._ws, self._lay, views = fused.pack(
+            [self.flow.a if n == "flow" else getattr(self, _WS_ATTR[n]) for n in fused.WS_PARTS])
+        for name, view in zip(fused.WS_PARTS, views):
+            if name == "flow":
+                self.flow = FlowState(view)
+            else:
+                setattr(self, _WS_ATTR[name], view)
         for e in self.effects:
-            e.c = v["c_" + {"damping": "damp", "lift": "lift", "restoring": "rest"}[e.name]]
+            e.c = getattr(self, _WS_ATTR[_EFFECT_PART[e.name]])
         if self.added_mass is not None:
             self.added_mass.c, self.added_mass.matrix = self._c_am, self._MA
 

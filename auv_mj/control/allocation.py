@@ -210,7 +210,6 @@ class VectoredThrustAllocation:
         self.u_r = 0.0                          # last estimate of the speed through the water
         self.way = 0.0                          # last way-on weight w
         self.drift_ne = [0.0, 0.0]              # drift seen with way on (m/s, north, east)
-        self._Xb = 0.0                          # last force projection on the hull axis (N)
 
     def reset(self, psi0: float) -> None:
         self.psi_ref, self.theta_ref = float(psi0), 0.0
@@ -223,10 +222,10 @@ class VectoredThrustAllocation:
         a, b = self.gimbal_sp
         self.T_filt += k * (thrust * math.cos(a) * math.cos(b) - self.T_filt)
 
-    def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, R=None, v_want=None,
+    def allocate(self, F_ned, attitude, rate, u_hat: float, dt: float, v_want=None,
                  a_max: float = math.inf, v_hat=None) -> ActuatorCommand:
         """F_ned: wanted force (N, NED); attitude (phi, theta, psi); rate (p, q, r) body;
-        u_hat: estimated surge speed over ground (m/s); R: body->NED rotation if at hand;
+        u_hat: estimated surge speed over ground (m/s);
         v_want: the velocity (NED, m/s) the control law steers to, path_tau ahead (see
         `path_tau`), which with way on sets the hull's direction and the speed (without it the
         force's direction does); a_max: the law's acceleration limit (m/s^2); v_hat: estimated
@@ -242,7 +241,6 @@ class VectoredThrustAllocation:
         # body-frame force (roll neglected: it stays small, CG below CB)
         Xb = Fn * cp * ct + Fe * sp * ct - Fd * st
         Zb = Fn * cp * st + Fe * sp * st + Fd * ct
-        self._Xb = Xb
         u_r, u_way, w = self._speeds(u_hat, v_hat)
         fx_way = self._targets(Fn, Fe, Fd, Xb, psi, rr, u_r, u_way, w, dt, v_want, a_max, v_hat)
         dr, ds, N_rest, M_rest = self._moments_and_fins(theta, qr, rr, psi, u_r, u_way, w)

@@ -65,7 +65,7 @@ class OceanCurrent:
         return self._a
 
     def step(self, dt: float) -> np.ndarray:
-        if self._dt != dt:
+        if self._dt != dt:         # a new dt, or a current that never sets _dt (no process)
             if self.kind in ("none", "constant"):
                 return self.velocity
             self._coeffs(dt)
