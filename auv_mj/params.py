@@ -1,8 +1,10 @@
 """The vehicle's parameter table (models/remus100.toml) and its validation.
 
-`load_params(overrides, thruster)` returns a read-only mapping name -> float. Every name, unit
-and source lives in the TOML file; this module only reads it and refuses what is unknown or
-unphysical. Two entries are derived from the thruster kind, not tabulated: the gimbal's joint
+`load_params(overrides, thruster, damping)` returns a read-only mapping name -> float. Every
+name, unit and source lives in the TOML files; this module only reads them and refuses what is
+unknown or unphysical. `damping` names a variant of the damping terms: "estimated" (the table,
+Prestero's strip-theory estimates) or "sea_trial" (models/remus100_sea_trial.toml, his values
+adjusted to the sea trials), applied before the overrides. Two entries are derived from the thruster kind, not tabulated: the gimbal's joint
 limits `gimbal_yaw_max`, `gimbal_pitch_max` (tilt cone: both tilt_max; azimuthing: yaw
 unlimited, pitch +-pi/2).
 """
@@ -20,6 +22,8 @@ import numpy as np
 from .paths import MODELS_DIR
 
 PARAMS_FILE = MODELS_DIR / "remus100.toml"
+# The damping variants: name -> the file of entries that replace the table's (None: the table).
+DAMPING = {"estimated": None, "sea_trial": MODELS_DIR / "remus100_sea_trial.toml"}
 
 # Entries that must be strictly positive, and those that must not be negative.
 _POSITIVE = ("m", "L", "D", "Ixx", "Iyy", "Izz", "rho", "thrust_tau", "fin_max", "tilt_max",
@@ -52,13 +56,31 @@ def defaults(path: Path | None = None) -> dict[str, float]:
     return {name: float(entry["value"]) for name, entry in table(path).items()}
 
 
+def damping_variant(name: str) -> dict[str, dict]:
+    """The entries (name -> {value, unit, source, doc}) the damping variant `name` puts in place
+    of the table's; {} for "estimated". A variant entry the table does not have is a broken file
+    (ConfigError naming it)."""
+    from .schema import ConfigError
+    if name not in DAMPING:
+        raise ValueError(f"damping must be one of {tuple(DAMPING)}, got {name!r}")
+    path = DAMPING[name]
+    if path is None:
+        return {}
+    entries, known = table(path), table()
+    for key in entries:
+        if key not in known:
+            raise ConfigError(path, key, "not an entry of models/remus100.toml")
+    return entries
+
+
 def load_params(overrides: Mapping[str, float] | None = None,
-                thruster: str = "tilt_cone") -> Mapping[str, float]:
-    """Default REMUS table with `overrides` applied by name, plus the gimbal limits of the
-    `thruster` kind; raises ValueError naming the culprit."""
+                thruster: str = "tilt_cone", damping: str = "estimated") -> Mapping[str, float]:
+    """Default REMUS table, with the `damping` variant's entries and then `overrides` applied by
+    name, plus the gimbal limits of the `thruster` kind; raises ValueError naming the culprit."""
     if thruster not in THRUSTERS:
         raise ValueError(f"thruster kind must be one of {THRUSTERS}, got {thruster!r}")
     params = defaults()
+    params.update({k: float(e["value"]) for k, e in damping_variant(damping).items()})
     for name, value in (overrides or {}).items():
         if name not in params:
             close = [k for k in params if k.lower() == str(name).lower()]

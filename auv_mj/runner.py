@@ -98,9 +98,10 @@ def autopilot_config(ctrl: dict) -> AutopilotConfig:
 
 def nominal_model(sc: dict) -> NominalModel:
     """The controller's own model: the table with `controller.model` overrides, for the
-    scenario's thruster kind. The plant's `vehicle.params` are not read."""
+    scenario's thruster kind and damping variant (what the vehicle is declared to be). The
+    plant's `vehicle.params` are not read."""
     kind = sc["vehicle"]["thruster"]
-    return NominalModel.from_params(load_params(sc["controller"]["model"], kind), kind)
+    return NominalModel.from_params(load_params(sc["controller"]["model"], kind, sc["vehicle"]["damping"]), kind)
 
 
 def fix_specs(sc: dict) -> dict | None:
@@ -141,7 +142,8 @@ class Simulation:
 
         veh_cfg = sc["vehicle"]
         self.vehicle = Vehicle(params=veh_cfg["params"], effects=veh_cfg["effects"],
-                               added_mass=veh_cfg["added_mass"], thruster=veh_cfg["thruster"])
+                               added_mass=veh_cfg["added_mass"], thruster=veh_cfg["thruster"],
+                               damping=veh_cfg["damping"])
         self.params = dict(self.vehicle.params)
         self.phys = phys = self.vehicle.physics(dt=dt)
         cur = sc["current"]
@@ -157,7 +159,7 @@ class Simulation:
         self.nav = None                 # the navigation filter (realistic suite only)
         if realistic:
             from .navigation import Navigation
-            self.nav = Navigation(sc, load_params(ctrl["model"], veh_cfg["thruster"])["g"])
+            self.nav = Navigation(sc, load_params(ctrl["model"], veh_cfg["thruster"], veh_cfg["damping"])["g"])
         self.reference = ReferencePath(sc["reference"]["points"], sc["reference"]["speed"])
         self.thruster = Thruster(phys, veh_cfg["thruster"])
         if not self.closed_loop:

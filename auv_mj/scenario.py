@@ -14,7 +14,7 @@ from pathlib import Path
 from .control.autopilot import AutopilotConfig
 from .control.design import DesignChoices
 from .hydro.current import KINDS as CURRENT_KINDS
-from .params import THRUSTERS, defaults, load_params
+from .params import DAMPING, THRUSTERS, defaults, load_params
 from .paths import SCENARIOS_DIR
 from .schema import ConfigError, Field, Section, apply_overrides, load_toml, validate
 
@@ -104,6 +104,10 @@ SPEC = Section({
         "thruster": Field("str", "tilt_cone", "vectored thruster: 'tilt_cone' (the propeller axis "
                           "tilts at most tilt_max in any azimuth: the paper's three rods) or "
                           "'azimuthing' (gimbal yaw continuous, pitch +-90 deg)", choices=THRUSTERS),
+        "damping": Field("str", "estimated", "damping terms: 'estimated' (Prestero's strip-theory "
+                         "estimates, the table) or 'sea_trial' (his values adjusted to the sea trials, "
+                         "models/remus100_sea_trial.toml; for the controller's model too)",
+                         choices=tuple(DAMPING)),
         "effects": None,                 # from the effect registry: _effects_section()
     }),
     "initial": Section({
@@ -196,7 +200,7 @@ def resolve(raw: dict, file=None, overrides: list[str] = ()) -> dict:
     _check_parameter_names(sc, file, overrides)
     checked_vehicle(sc, file, overrides)
     try:                                     # the controller's own model, as the plant's
-        load_params(sc["controller"]["model"], sc["vehicle"]["thruster"])
+        load_params(sc["controller"]["model"], sc["vehicle"]["thruster"], sc["vehicle"]["damping"])
     except ValueError as exc:
         raise ConfigError(_source(file, overrides, *(f"controller.model.{k}" for k in sc["controller"]["model"]))[0],
                           "controller.model", str(exc)) from None
@@ -335,7 +339,7 @@ def checked_vehicle(sc: dict, file, overrides=()):
         if item.split("=", 1)[0].strip().startswith("vehicle.params."):
             where = f"--set {item}"
     try:
-        params = load_params(sc["vehicle"]["params"], sc["vehicle"]["thruster"])
+        params = load_params(sc["vehicle"]["params"], sc["vehicle"]["thruster"], sc["vehicle"]["damping"])
     except ValueError as exc:
         raise ConfigError(where, "vehicle.params", str(exc)) from None
     xml = paths.MODEL_XML

@@ -43,13 +43,17 @@ class Vehicle:
                 kept to demonstrate why auv_mj does not do it)
     thruster:   "tilt_cone" (default: the propeller axis tilts at most tilt_max, any azimuth) or
                 "azimuthing" (gimbal yaw continuous, pitch +-90 deg)
+    damping:    "estimated" (default: Prestero's strip-theory damping, the table) or
+                "sea_trial" (his values adjusted to the sea trials, models/remus100_sea_trial.toml;
+                `params` apply on top)
     """
 
     def __init__(self, params: Mapping[str, float] | None = None,
                  effects: Mapping[str, bool] | None = None, added_mass: str = "exact",
-                 thruster: str = "tilt_cone"):
+                 thruster: str = "tilt_cone", damping: str = "estimated"):
         self.thruster = thruster
-        self.params = load_params(params, thruster)
+        self.damping = damping
+        self.params = load_params(params, thruster, damping)
         self.effects = dict(effects or {})
         self.added_mass = added_mass
         self.physics(dt=0.002)        # validate the combination now, not on first use

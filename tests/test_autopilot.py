@@ -104,6 +104,12 @@ def test_controller_model_overrides_reach_the_controller_only():
     # and the plant's own overrides never reach the controller
     sc = scenario.load("station_keeping", ["vehicle.params.thrust_max=10.0"])
     assert runner.nominal_model(sc).thrust_max == 30.0
+    # the damping variant is what the vehicle is declared to be: the controller's model has it
+    # too, and its own overrides on top
+    sc = scenario.load("station_keeping", ["vehicle.damping=sea_trial", "controller.model.Z_ww=-900.0"])
+    nm = runner.nominal_model(sc)
+    assert nm.Y_vv == -1310.0 and nm.Z_ww == -900.0
+    assert runner.Simulation(sc).params["Z_ww"] == -1310.0
 
 
 @pytest.mark.parametrize("override, key", [
@@ -113,6 +119,7 @@ def test_controller_model_overrides_reach_the_controller_only():
     ("vehicle.params.tilt_max=1.7", "vehicle.params"),
     ("controller.model.tilt_max=2.0", "controller.model"),
     ("vehicle.thruster=gimbal", "vehicle.thruster"),
+    ("vehicle.damping=wet", "vehicle.damping"),
     ("controller.design.position_bandwidth=0", "controller.design.position_bandwidth"),
 ])
 def test_bad_controller_and_thruster_input_names_the_key(override, key):

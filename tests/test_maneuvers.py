@@ -14,6 +14,7 @@ import auv_mj
 from auv_mj.cli import main
 from auv_mj.maneuvers import ittc
 from auv_mj.maneuvers import procedures as P
+from reference.fossen import load_params as table_params  # tests/reference: no auv_mj import
 
 # --- definitions on synthetic trajectories -----------------------------------------------------
 
@@ -195,6 +196,60 @@ def test_pullout_tells_a_stable_vehicle_from_the_shipped_unstable_one():
         -shipped.extra["port_residual_yaw_rate_deg_s"], rel=1e-9)
 
 
+def _zigzag_sway_yaw(p, U, rudder_deg, switch_deg, executes=3, dt=1e-3, t_max=60.0):
+    """First and second overshoot (deg; None: the yaw never checks) of a zig-zag of the 2-DOF
+    sway-yaw model at constant surge U, written out from the table: (M_RB + M_A) [v', r'] =
+    Prestero's combined U v, U r terms (C_RB's -m U r in Y) + Y_vv v|v| + Y_rr r|r| (N likewise)
+    + the rudder's U^2 delta; rudder instant, RK4, the switching law of the ITTC definition."""
+    m, xg = p["m"], p["xg"]
+    Mi = np.linalg.inv([[m - p["Y_vdot"], m * xg - p["Y_rdot"]], [m * xg - p["N_vdot"], p["Izz"] - p["N_rdot"]]])
+
+    def f(x, d):
+        v, r = x[0], x[1]
+        Y = (p["Y_uv"] * U * v + (p["Y_ur"] - m) * U * r + p["Y_vv"] * v * abs(v)
+             + p["Y_rr"] * r * abs(r) + p["Y_uudr"] * U * U * d)
+        N = (p["N_uv"] * U * v + (p["N_ur"] - m * xg) * U * r + p["N_vv"] * v * abs(v)
+             + p["N_rr"] * r * abs(r) + p["N_uudr"] * U * U * d)
+        return np.array([*(Mi @ [Y, N]), r])
+
+    d, b = math.radians(rudder_deg), math.radians(switch_deg)
+    sense = lambda d: math.copysign(1.0, p["N_uudr"] * d)        # the way the rudder turns it
+    x, t, psi, flips = np.zeros(3), 0.0, [0.0], []
+    while t < t_max and abs(x[2]) < math.pi:
+        k1 = f(x, d); k2 = f(x + dt / 2 * k1, d); k3 = f(x + dt / 2 * k2, d); k4 = f(x + dt * k3, d)
+        x, t = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), t + dt
+        psi.append(math.degrees(x[2]))
+        if len(flips) < executes and sense(d) * x[2] >= b:
+            d = -d
+            flips.append((len(psi) - 1, sense(d)))
+        if len(flips) == executes and sense(d) * x[1] > 0 and t > 5.0 + dt * flips[-1][0]:
+            break                                                 # the last one has checked
+    psi, over = np.array(psi), []
+    for j in range(2):
+        if len(flips) <= j or (j + 1 == len(flips) and abs(psi[-1]) >= 180.0):
+            over.append(None)                                     # turned on: never checked
+            continue
+        a, counter = flips[j]
+        seg = -counter * psi[a:flips[j + 1][0] if j + 1 < len(flips) else len(psi)]
+        over.append(float(seg.max() - switch_deg))
+    return over
+
+
+def test_zigzag_of_the_sea_trial_hull_is_the_sway_yaw_models():
+    """The sea-trial damping checks the 10/10 zig-zag as the 2-DOF sway-yaw model of the same
+    tables does (4.3 / 4.8 deg); the estimated damping never checks in either. 1.5 deg covers
+    what the 2-DOF model leaves out: the fin servo's ~0.05 s lag (~0.5 deg at the 10 deg/s of
+    the switch), roll, the surge loss and the depth hold."""
+    assert _zigzag_sway_yaw(table_params(), 1.5, 10.0, 10.0)[0] is None
+    expected = _zigzag_sway_yaw(table_params(damping="sea_trial"), 1.5, 10.0, 10.0)
+    assert None not in expected and max(expected) < 10.0
+    s = P.Settings(approach_s=2.0, zigzag_executes=3)
+    zs = P.zigzag(auv_mj.Vehicle(damping="sea_trial"), 1.5, 10.0, 10.0, s)
+    assert zs.extra["yaw_checked"]
+    for k, e in zip(("first_overshoot_deg", "second_overshoot_deg"), expected):
+        assert zs.results[k] == pytest.approx(e, abs=1.5), k
+
+
 def test_zigzag_of_the_stable_hull_and_of_the_shipped_one():
     s = P.Settings(approach_s=2.0, zigzag_executes=3)
     z = P.zigzag(auv_mj.Vehicle(params=NO_MUNK), 1.5, 10.0, 10.0, s)
@@ -256,11 +311,20 @@ def test_bad_input_exits_2_with_the_reason(argv, needle, tmp_path, capsys):
     assert not (tmp_path / "o").exists()                        # nothing half-written
 
 
+def test_an_unknown_damping_variant_exits_2_naming_the_option(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:          # argparse's own exit for a bad choice
+        main(["maneuver", "depth_step", "--damping", "wet", "--out", str(tmp_path / "o")])
+    assert exc.value.code == 2 and "--damping" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
 def test_command_writes_exactly_the_standard_keys(tmp_path):
     out = tmp_path / "ds"
-    assert main(["maneuver", "depth_step", "--out", str(out), "--quiet",
+    assert main(["maneuver", "depth_step", "--out", str(out), "--quiet", "--damping", "sea_trial",
                  "--set", "depth_step_s=20", "--set", "approach_s=1"]) == 0
     res = json.loads((out / "results.json").read_text())
     assert list(res) == list(P.RESULT_KEYS)
+    assert "sea-trial damping" in (out / "report.md").read_text()
+    assert json.loads((out / "details.json").read_text())["settings"]["damping"] == "sea_trial"
     assert res["rise_time_s"] > 0 and res["advance_m"] is None
     assert (out / "report.md").exists() and (out / "figures" / "depth.png").exists()

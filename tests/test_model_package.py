@@ -36,9 +36,35 @@ def test_package_files_are_present():
 def test_shipped_files_are_what_the_generator_writes():
     gen, p = _generator(), load_params()
     assert (PACKAGE_DIR / "assets" / "hull.obj").read_text() == gen.hull_obj(p)
-    shipped = MODEL_XML.read_text()
-    inertial = next(line.strip().split("<!--")[0] for line in shipped.splitlines() if "<!-- hull -->" in line)
-    assert shipped == gen.vehicle_xml(p, inertial)
+    for damping, (vehicle, scene) in gen.VARIANTS.items():
+        shipped = (PACKAGE_DIR / vehicle).read_text()
+        inertial = next(line.strip().split("<!--")[0] for line in shipped.splitlines() if "<!-- hull -->" in line)
+        assert shipped == gen.vehicle_xml(load_params(damping=damping), inertial, damping), vehicle
+        if scene != "scene.xml":
+            assert (PACKAGE_DIR / scene).read_text() == gen.variant_scene(SCENE_XML.read_text(), damping)
+
+
+def test_the_sea_trial_package_carries_the_sea_trial_damping():
+    """Every entry of models/remus100_sea_trial.toml reaches the variant's plugin config (read
+    here from the TOML files themselves), and the rest is the table's."""
+    import tomllib
+    with open(MODELS_DIR / "remus100_sea_trial.toml", "rb") as fh:
+        variant = {k: float(e["value"]) for k, e in tomllib.load(fh).items()}
+    with open(MODELS_DIR / "remus100.toml", "rb") as fh:
+        base = {k: float(e["value"]) for k, e in tomllib.load(fh).items()}
+    assert variant["Y_vv"] == -1310.0 and base["Y_vv"] == -131.0
+    cfgs = []
+    for name in ("remus100.xml", "remus100_sea_trial.xml"):
+        spec = mujoco.MjSpec.from_file(str(PACKAGE_DIR / name))
+        (inst,) = [pl for pl in spec.plugins if pl.name == PLUGIN_INSTANCE]
+        cfgs.append(dict(inst.config))
+    est, st = cfgs
+    assert set(variant) <= set(est)
+    for k in est:
+        if k in variant:
+            assert float(st[k]) == variant[k] and float(est[k]) == base[k], k
+        else:
+            assert st[k] == est[k], k
 
 
 def test_geometry_reaches_the_mjcf(model):
@@ -85,7 +111,19 @@ def _speed(d):
     return float(np.linalg.norm(d.qvel[0:3]))
 
 
-def test_scene_floats_neutrally_at_trim_and_damps_out_a_push(model):
+def _push_speed(p, force, duration):
+    """Speed after a constant cross-flow force from rest, sway and heave each alone:
+    (m - Y_vdot) v' = F - |Y_vv| v|v| gives v = V tanh(t / tc), V = sqrt(F / |Y_vv|),
+    tc = (m - Y_vdot) / sqrt(F |Y_vv|) (likewise Z_wdot, Z_ww)."""
+    v = [math.sqrt(force / abs(drag)) * math.tanh(duration * math.sqrt(force * abs(drag)) / (p["m"] - added))
+         for added, drag in ((p["Y_vdot"], p["Y_vv"]), (p["Z_wdot"], p["Z_ww"]))]
+    return math.hypot(*v)
+
+
+@pytest.mark.parametrize("damping", ["estimated", "sea_trial"])
+def test_scene_floats_neutrally_at_trim_and_damps_out_a_push(damping):
+    gen = _generator()
+    model = mujoco.MjModel.from_xml_path(str(PACKAGE_DIR / gen.VARIANTS[damping][1]))
     d = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, d, model.key("trim").id)
     z0 = d.qpos[2]
@@ -93,16 +131,21 @@ def test_scene_floats_neutrally_at_trim_and_damps_out_a_push(model):
         mujoco.mj_step(model, d)
     assert abs(d.qpos[2] - z0) < 1e-6 and _speed(d) < 1e-6
     hull = model.body("hull").id
-    d.xfrc_applied[hull] = [0.0, 20.0, -20.0, 0, 0, 0]    # a 1 s sideways push, as the viewer's
-    for _ in range(500):
+    force, steps = 20.0, 500                   # 1 s, 20 N to port and 20 N down, as the viewer's
+    d.xfrc_applied[hull] = [0.0, force, -force, 0, 0, 0]
+    for _ in range(steps):
         mujoco.mj_step(model, d)
     d.xfrc_applied[hull] = 0
     peak = _speed(d)
+    # the push meets the cross-flow drag of the variant's table: within 5 % of the two uncoupled
+    # 1-DOF solutions (what they leave out, the roll-sway coupling through zg and the force at
+    # the CG rather than the CB, is ~1 %; no drag at all would give 0.43 m/s)
+    assert peak == pytest.approx(_push_speed(load_params(damping=damping), force, steps * model.opt.timestep), rel=0.05)
     for _ in range(15000):                     # 30 s released
         mujoco.mj_step(model, d)
     # the cross-flow drag takes most of it in seconds; what is left (the Munk moment turns part
     # of it into surge, where the drag is weak) decays slowly: kinetic energy down below 4 %
-    assert peak > 0.2 and _speed(d) < 0.2 * peak
+    assert _speed(d) < 0.2 * peak
 
 
 def test_without_the_plugin_the_hull_sinks():

@@ -72,6 +72,25 @@ def test_params_mapping_holds_every_table_entry_and_overrides():
         veh.params["m"] = 1.0          # read-only
 
 
+def test_the_sea_trial_damping_replaces_its_entries_only():
+    """Vehicle(damping="sea_trial") is the table with models/remus100_sea_trial.toml's entries
+    (both read here with tomllib), overrides applied on top."""
+    import tomllib
+
+    from auv_mj.paths import MODELS_DIR
+    with open(MODELS_DIR / "remus100_sea_trial.toml", "rb") as fh:
+        variant = {k: float(e["value"]) for k, e in tomllib.load(fh).items()}
+    assert {"Y_vv", "Z_ww", "N_rr", "M_qq", "K_pp", "K_pdot"} <= set(variant)
+    base = auv_mj.Vehicle().params
+    st = auv_mj.Vehicle(damping="sea_trial", params={"Y_vv": -500.0}).params
+    for k in base:
+        want = -500.0 if k == "Y_vv" else variant.get(k, base[k])
+        assert st[k] == want, k
+    assert st["N_rr"] != base["N_rr"]
+    with pytest.raises(ValueError, match="damping"):
+        auv_mj.Vehicle(damping="wet")
+
+
 @pytest.mark.parametrize("override, name", [
     ({"not_a_param": 1.0}, "not_a_param"),
     ({"m": 0.0}, "m"),

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from ..errors import BadInput
+from ..params import DAMPING
 
 CHOICES = ("turning_circle", "zigzag", "pullout", "spiral", "depth_step", "speed_trial", "all")
 
@@ -32,6 +33,10 @@ def add_parser(sub) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="procedure setting (e.g. dt=0.001, depth=20, spiral_hold_s=40) or vehicle "
                         "parameter (params.N_uv=-10); repeatable; details.json lists them all")
+    p.add_argument("--damping", choices=tuple(DAMPING), default="estimated",
+                   help="the vehicle's damping terms: 'estimated' (default: Prestero's strip-theory "
+                        "estimates, models/remus100.toml) or 'sea_trial' (his values adjusted to the "
+                        "REMUS sea trials, models/remus100_sea_trial.toml; docs/maneuvers.md)")
     p.add_argument("--quiet", action="store_true", help="no summary")
     p.set_defaults(func=run)
 
@@ -99,8 +104,9 @@ def run(args) -> int:
     from ..maneuvers import report
 
     settings = P.Settings.from_overrides(args.overrides)
+    settings.damping = args.damping
     try:
-        vehicle = Vehicle(params=settings.params)
+        vehicle = Vehicle(params=settings.params, damping=args.damping)
     except ValueError as exc:
         raise BadInput(f"--set params.*: {exc}") from None
     out = args.out or Path("out") / f"maneuver_{args.name}"

@@ -62,12 +62,13 @@ class Settings:
     k_theta: float = 2.0               # depth hold: planes per pitch error at 1.5 m/s, rad/rad
     k_q: float = 1.5                   # depth hold: planes per pitch rate at 1.5 m/s, rad/(rad/s)
     params: dict = field(default_factory=dict)   # vehicle parameter overrides (--set params.NAME=V)
+    damping: str = "estimated"         # the vehicle's damping variant (--damping)
 
     @classmethod
     def from_overrides(cls, items) -> "Settings":
         """Settings from KEY=VALUE strings; unknown keys and bad values raise BadInput."""
         s = cls()
-        known = {f.name: f for f in fields(cls) if f.name != "params"}
+        known = {f.name: f for f in fields(cls) if f.name not in ("params", "damping")}
         for item in items:
             if "=" not in item:
                 raise BadInput(f"--set {item!r}: expected KEY=VALUE")

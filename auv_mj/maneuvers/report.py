@@ -71,7 +71,8 @@ def _fmt(x) -> str:
 
 def _report_md(o: Outcome, s, figs, out: Path, wall_s: float) -> str:
     lines = [f"# {o.name.replace('_', ' ')}: {o.label}", ""]
-    lines.append(f"Approach speed {o.speed:g} m/s, depth {s.depth:g} m, physics step {s.dt:g} s"
+    lines.append(f"Approach speed {o.speed:g} m/s, depth {s.depth:g} m, physics step {s.dt:g} s, "
+                 f"{s.damping.replace('_', '-')} damping"
                  + (f", vehicle overrides {s.params}" if s.params else "")
                  + f"; {wall_s:.1f} s of computing.")
     lines.append("")

@@ -44,11 +44,18 @@ EFFECTS = ("coriolis_rb", "added_mass", "coriolis_a", "damping", "lift", "fins",
 
 # ----------------------------------------------------------------------------- parameters
 
-def load_params(params: Mapping[str, float] | None = None) -> dict[str, float]:
-    """Read the parameter table and apply overrides (unknown names raise KeyError)."""
+def load_params(params: Mapping[str, float] | None = None, damping: str = "estimated") -> dict[str, float]:
+    """Read the parameter table, then the damping variant's file models/remus100_<damping>.toml
+    unless "estimated", and apply overrides (unknown names raise KeyError)."""
     with open(PARAM_FILE, "rb") as fh:
         table = tomllib.load(fh)
     values = {name: float(entry["value"]) for name, entry in table.items()}
+    if damping != "estimated":
+        with open(PARAM_FILE.with_name(f"remus100_{damping}.toml"), "rb") as fh:
+            for name, entry in tomllib.load(fh).items():
+                if name not in values:
+                    raise KeyError(f"unknown parameter {name!r} in the {damping} variant")
+                values[name] = float(entry["value"])
     for name, value in (params or {}).items():
         if name not in values:
             raise KeyError(f"unknown parameter {name!r}")
