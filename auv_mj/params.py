@@ -47,8 +47,8 @@ def table(path: Path | None = None) -> dict[str, dict]:
             raise ConfigError(path, name, f"expected a table {{ value = ..., unit = ..., source = ... }}, "
                               f"got {type(entry).__name__} {entry!r}")
         v = entry.get("value")
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ConfigError(path, f"{name}.value", f"expected a number, got {v!r}")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ConfigError(path, f"{name}.value", f"expected a finite number, got {v!r}")
     return data
 
 

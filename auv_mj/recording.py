@@ -25,7 +25,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .paths import MODEL_XML
+from .paths import model_xml
 
 TIMELINE = "sim_time"
 HULL_HALF = (0.665, 0.0955, 0.0955)         # m: L/2, D/2, D/2
@@ -91,7 +91,8 @@ def write(path: str | Path, result, quat: np.ndarray | None = None, extra_series
 
     rec.log("world", rr.ViewCoordinates.FRD, static=True)
     rec.log("meta/scenario", rr.TextDocument(tomli_w.dumps(_tomlable(result.scenario))), static=True)
-    rec.log("meta/model", rr.TextDocument(Path(MODEL_XML).read_text()), static=True)
+    damping = result.scenario.get("vehicle", {}).get("damping", "estimated")
+    rec.log("meta/model", rr.TextDocument(model_xml(damping).read_text()), static=True)
     rec.log("meta/params", rr.TextDocument(tomli_w.dumps(dict(result.params))), static=True)
     rec.log("meta/versions", rr.TextDocument(json.dumps({
         "auv_mj": __version__, "mujoco": mujoco.__version__, "rerun": rr.__version__,

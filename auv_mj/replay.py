@@ -25,7 +25,7 @@ import numpy as np
 
 from . import __version__, rrd, runner, scenario
 from .errors import BadInput
-from .paths import MODEL_XML
+from .paths import model_xml
 from .recording import FORMAT
 
 DEFAULT_TOL = 1e-9
@@ -180,8 +180,9 @@ def _notes(rec: rrd.Recording, result, overrides) -> list[str]:
     import mujoco
     notes = _version_notes(rec.versions, {"auv_mj": __version__, "mujoco": mujoco.__version__,
                                           "numpy": np.__version__})
-    if rec.static.get("meta/model") not in (None, Path(MODEL_XML).read_text()):
-        notes.append("models/remus100/remus100.xml differs from the model embedded in the recording")
+    xml = model_xml(result.scenario.get("vehicle", {}).get("damping", "estimated"))
+    if rec.static.get("meta/model") not in (None, xml.read_text()):
+        notes.append(f"models/remus100/{xml.name} differs from the model embedded in the recording")
     if overrides:
         notes.append("what-if replay with " + ", ".join(overrides))
     else:

@@ -334,6 +334,14 @@ def checked_vehicle(sc: dict, file, overrides=()):
         if isinstance(exc, ConfigError):
             raise
         raise ConfigError(params_mod.PARAMS_FILE, "", str(exc)) from None
+    damping = sc["vehicle"]["damping"]
+    variant = params_mod.DAMPING[damping]
+    if variant is not None:                  # the variant's file: its entries, then the table's rules
+        entries = params_mod.damping_variant(damping)
+        try:
+            params_mod.check({**params_mod.defaults(), **{k: float(e["value"]) for k, e in entries.items()}})
+        except ValueError as exc:
+            raise ConfigError(variant, "", str(exc)) from None
     where = file
     for item in overrides:
         if item.split("=", 1)[0].strip().startswith("vehicle.params."):

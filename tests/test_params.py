@@ -91,6 +91,26 @@ def test_the_sea_trial_damping_replaces_its_entries_only():
         auv_mj.Vehicle(damping="wet")
 
 
+@pytest.mark.parametrize("text, needle", [
+    ('Q_zz = { value = -1.0, unit = "kg", source = "x", doc = "y" }\n', "Q_zz"),
+    ('Y_vv = { value = "big", unit = "kg/m", source = "x", doc = "y" }\n', "Y_vv.value"),
+    ('Y_vv = { value = nan, unit = "kg/m", source = "x", doc = "y" }\n', "Y_vv.value"),
+    ('K_pdot = { value = 5.0, unit = "kg m^2", source = "x", doc = "y" }\n', "K_pdot"),
+])
+def test_a_broken_variant_file_is_named_with_its_entry(text, needle, tmp_path, monkeypatch, capsys):
+    """vehicle.damping = "sea_trial" with a broken models/remus100_sea_trial.toml: exit 2 naming
+    that file and the entry, not the scenario or a --set."""
+    from auv_mj import params
+    from auv_mj.cli import main
+    bad = tmp_path / "remus100_sea_trial.toml"
+    bad.write_text(text)
+    monkeypatch.setitem(params.DAMPING, "sea_trial", bad)
+    assert main(["run", "--set", "vehicle.damping=sea_trial", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and needle in err and "Traceback" not in err and "--set" not in err
+    assert not (tmp_path / "o").exists()
+
+
 @pytest.mark.parametrize("override, name", [
     ({"not_a_param": 1.0}, "not_a_param"),
     ({"m": 0.0}, "m"),

@@ -105,8 +105,11 @@ def run(args) -> int:
 
     settings = P.Settings.from_overrides(args.overrides)
     settings.damping = args.damping
+    from ..schema import ConfigError
     try:
         vehicle = Vehicle(params=settings.params, damping=args.damping)
+    except ConfigError:
+        raise                               # a broken models/ file: it names itself
     except ValueError as exc:
         raise BadInput(f"--set params.*: {exc}") from None
     out = args.out or Path("out") / f"maneuver_{args.name}"
