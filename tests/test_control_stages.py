@@ -46,30 +46,6 @@ def test_at_the_crossover_speed_a_tail_force_makes_no_net_vertical_force():
     assert MODEL.hover_heave_gain(0.0) == 1.0 and MODEL.hover_heave_gain(u) == pytest.approx(0.0, abs=1e-9)
 
 
-@pytest.mark.parametrize("damping, u", [("estimated", 0.25), ("estimated", 0.33), ("sea_trial", 0.2)])
-def test_the_hover_push_is_capped_where_its_net_vertical_force_peaks(damping, u):
-    """A tail push Z (N, down) holds the pitch theta = l Z / (z_g W - |M_uw| u^2); the pitched hull
-    in the flow pushes back with its lift |Z_uw| u^2 theta and cross-flow drag |Z_ww| u^2 theta^2.
-    The net force, written out here from the table, peaks at the model's hover_push_limit."""
-    p = load_params(damping=damping)
-    model = NominalModel.from_params(p)
-    k_net = p["zg"] * p["m"] * p["g"] - abs(p["M_uw"]) * u * u
-    Z = np.linspace(0.0, 5.0, 200001)
-    theta = -p["x_prop"] * Z / k_net
-    net = Z - abs(p["Z_uw"]) * u * u * theta - abs(p["Z_ww"]) * u * u * theta ** 2
-    assert model.hover_push_limit(u) == pytest.approx(Z[np.argmax(net)], abs=1e-4)
-    assert 0.0 < model.hover_push_limit(u) < 3.0
-    assert model.hover_push_limit(0.0) == math.inf
-    assert model.hover_push_limit(model.crossover_speed * 1.01) == 0.0
-    # the guidance holding station asks the tail for no more than that (a 10 N push wanted down,
-    # the flow below the hover/flight blend: all of it hover)
-    gains = derive(model, CHOICES, 0.1, 0.1)
-    g = Guidance(model, CHOICES, gains)
-    u_r = min(u, 0.79 * model.crossover_speed)
-    _, Zt = g.step([0.0, 0.0, 10.0], 0.0, 0.0, [0.0, 0.0, 0.0], [-u_r, 0.0, 0.0], u_r, 0.05)
-    assert g.w == 0.0 and Zt == pytest.approx(min(gains.hover_heave_max, model.hover_push_limit(u_r)))
-
-
 @pytest.mark.parametrize("u, v, w", [(0.2, 0.03, -0.01), (1.0, -0.1, 0.05), (-0.3, 0.02, 0.0)])
 def test_flow_from_force_inverts_the_nominal_drag_and_lift(u, v, w):
     X = P["X_uu"] * u * abs(u)

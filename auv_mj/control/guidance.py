@@ -22,9 +22,7 @@ own lift does the rest:
   accel_max, so the law is never asked for a turn or a stop the hull cannot make.
 * Axial force: the wanted force along the hull (it includes the estimated drag: -M d^).
 * Vertical: hovering (flow below the crossover speed u*, NominalModel.crossover_speed) the tail
-  pushes vertically, capped at what pitches the hull pitch_max and at the push whose net force
-  peaks (NominalModel.hover_push_limit: beyond it the pitched hull's cross-flow drag takes back
-  more than the push adds); in flight (above u*) a
+  pushes vertically, capped at what pitches the hull pitch_max; in flight (above u*) a
   tail force is eaten by the lift of the pitch it makes, so the pitch target makes the vertical
   force instead: the angle of attack -Z / flight_heave_gain(u_r), on top of the flight path
   angle through the water (descending along the hull makes no lift). Weight w of flight: 0 below
@@ -168,6 +166,5 @@ class Guidance:
         theta_f = max(-c.pitch_max, min(c.pitch_max, gamma + alpha))
         self.alpha_ref = w * (theta_f - gamma)
         self.theta_ref = w * theta_f
-        # hovering, a harder push than hover_push_limit pitches the hull into more drag than force
-        cap = min(self.g.hover_heave_max, m.hover_push_limit(u_r))
+        cap = self.g.hover_heave_max
         return X, (1.0 - w) * max(-cap, min(cap, Z))

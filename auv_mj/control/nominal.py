@@ -75,28 +75,6 @@ class NominalModel:
             return -math.inf
         return 1.0 - abs(self.Z_uw) * u * u * self.lever / k_net
 
-    def pitch_terms(self, u: float) -> tuple:
-        """(L, D, K) of the steady vertical force of a pitch theta held by the tail at flow speed
-        u, F_up = L theta + D theta |theta| - K theta (N, positive up, theta nose-up): the hull
-        lift L = |Z_uw| u^2 and cross-flow drag D = |Z_ww| u^2 of the pitched hull, and the tail
-        force K theta = (z_g W - |M_uw| u^2) theta / l that holds the pitch (docs/control.md,
-        "Vertical near u*")."""
-        uu = u * u
-        return (abs(self.Z_uw) * uu, abs(self.Z_ww) * uu,
-                (self.righting - abs(self.M_uw) * uu) / self.lever)
-
-    def hover_push_limit(self, u: float) -> float:
-        """The tail force (N) beyond which a harder vertical push makes less net force: the push
-        K theta at the pitch theta = (K - L) / (2 D) where the net force (K - L) theta - D theta^2
-        of a push peaks (pitch_terms: the pitched hull's cross-flow drag grows as theta^2); inf
-        at rest, 0 from crossover_speed up (there a push makes no net force at all)."""
-        L, D, K = self.pitch_terms(u)
-        if K <= L:
-            return 0.0
-        if D <= 0.0:
-            return math.inf
-        return K * (K - L) / (2.0 * D)
-
     def flight_heave_gain(self, u: float) -> float:
         """Net steady vertical force (N, positive up) per rad of nose-up pitch held by the tail at
         flow speed u: the hull lift less the tail force that holds the pitch."""
