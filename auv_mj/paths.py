@@ -15,3 +15,8 @@ SCENE_XML = PACKAGE_DIR / "scene.xml"            # the vehicle in water (what au
 def model_xml(damping: str = "estimated") -> Path:
     """The package's vehicle file of a damping variant (params.DAMPING)."""
     return MODEL_XML if damping == "estimated" else PACKAGE_DIR / f"remus100_{damping}.xml"
+
+
+def scene_xml(damping: str = "estimated") -> Path:
+    """The package's scene of a damping variant (it includes model_xml(damping))."""
+    return SCENE_XML if damping == "estimated" else PACKAGE_DIR / f"scene_{damping}.xml"

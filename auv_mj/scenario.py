@@ -337,9 +337,10 @@ def checked_vehicle(sc: dict, file, overrides=()):
     damping = sc["vehicle"]["damping"]
     variant = params_mod.DAMPING[damping]
     if variant is not None:                  # the variant's file: its entries, then the table's rules
-        entries = params_mod.damping_variant(damping)
         try:
-            params_mod.check({**params_mod.defaults(), **{k: float(e["value"]) for k, e in entries.items()}})
+            load_params(thruster=sc["vehicle"]["thruster"], damping=damping)
+        except ConfigError:
+            raise
         except ValueError as exc:
             raise ConfigError(variant, "", str(exc)) from None
     where = file

@@ -23,7 +23,8 @@ sys.path.insert(0, str(HERE.parent))
 import mujoco  # noqa: E402
 
 from auv_mj.model import PLUGIN_INSTANCE, hull_inertial, plugin_config  # noqa: E402
-from auv_mj.params import load_params, table  # noqa: E402
+from auv_mj.params import DAMPING, load_params, table  # noqa: E402
+from auv_mj.paths import model_xml, scene_xml  # noqa: E402
 from auv_mj.plugin import NAME as PLUGIN_NAME, load as load_plugin  # noqa: E402
 
 NOSE, TAIL_END_R = 0.191, 0.02     # nose length (Prestero's a), tail-cone end radius
@@ -249,8 +250,7 @@ VEHICLE = """<!--
 
 
 # The damping variants' files in the package (the default first; make_torpedo writes them all).
-VARIANTS = {"estimated": ("remus100.xml", "scene.xml"),
-            "sea_trial": ("remus100_sea_trial.xml", "scene_sea_trial.xml")}
+VARIANTS = {d: (model_xml(d).name, scene_xml(d).name) for d in DAMPING}
 
 
 def vehicle_xml(p, inertial: str, damping: str = "estimated") -> str:

@@ -45,13 +45,10 @@ def test_shipped_files_are_what_the_generator_writes():
 
 
 def test_the_sea_trial_package_carries_the_sea_trial_damping():
-    """Every entry of models/remus100_sea_trial.toml reaches the variant's plugin config (read
-    here from the TOML files themselves), and the rest is the table's."""
-    import tomllib
-    with open(MODELS_DIR / "remus100_sea_trial.toml", "rb") as fh:
-        variant = {k: float(e["value"]) for k, e in tomllib.load(fh).items()}
-    with open(MODELS_DIR / "remus100.toml", "rb") as fh:
-        base = {k: float(e["value"]) for k, e in tomllib.load(fh).items()}
+    """Every entry of models/remus100_sea_trial.toml reaches the variant's plugin config (the
+    TOML files read by the independent reference reader), and the rest is the table's."""
+    from reference.fossen import load_params as table_params
+    variant, base = table_params(damping="sea_trial"), table_params()
     assert variant["Y_vv"] == -1310.0 and base["Y_vv"] == -131.0
     cfgs = []
     for name in ("remus100.xml", "remus100_sea_trial.xml"):
@@ -59,9 +56,9 @@ def test_the_sea_trial_package_carries_the_sea_trial_damping():
         (inst,) = [pl for pl in spec.plugins if pl.name == PLUGIN_INSTANCE]
         cfgs.append(dict(inst.config))
     est, st = cfgs
-    assert set(variant) <= set(est)
+    assert {k for k in base if variant[k] != base[k]} <= set(est)
     for k in est:
-        if k in variant:
+        if k in base:
             assert float(st[k]) == variant[k] and float(est[k]) == base[k], k
         else:
             assert st[k] == est[k], k

@@ -74,19 +74,13 @@ def test_params_mapping_holds_every_table_entry_and_overrides():
 
 def test_the_sea_trial_damping_replaces_its_entries_only():
     """Vehicle(damping="sea_trial") is the table with models/remus100_sea_trial.toml's entries
-    (both read here with tomllib), overrides applied on top."""
-    import tomllib
-
-    from auv_mj.paths import MODELS_DIR
-    with open(MODELS_DIR / "remus100_sea_trial.toml", "rb") as fh:
-        variant = {k: float(e["value"]) for k, e in tomllib.load(fh).items()}
-    assert {"Y_vv", "Z_ww", "N_rr", "M_qq", "K_pp", "K_pdot"} <= set(variant)
-    base = auv_mj.Vehicle().params
+    (both read by the independent reference reader), overrides applied on top."""
+    from reference.fossen import load_params as table_params
+    want, base = table_params(damping="sea_trial"), table_params()
+    assert {k for k in base if want[k] != base[k]} == {"Y_vv", "Z_ww", "N_rr", "M_qq", "K_pp", "K_pdot"}
     st = auv_mj.Vehicle(damping="sea_trial", params={"Y_vv": -500.0}).params
-    for k in base:
-        want = -500.0 if k == "Y_vv" else variant.get(k, base[k])
-        assert st[k] == want, k
-    assert st["N_rr"] != base["N_rr"]
+    for k in want:
+        assert st[k] == (-500.0 if k == "Y_vv" else want[k]), k
     with pytest.raises(ValueError, match="damping"):
         auv_mj.Vehicle(damping="wet")
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ..errors import BadInput
 from ..params import DAMPING
+from ..schema import ConfigError
 
 CHOICES = ("turning_circle", "zigzag", "pullout", "spiral", "depth_step", "speed_trial", "all")
 
@@ -105,9 +106,8 @@ def run(args) -> int:
 
     settings = P.Settings.from_overrides(args.overrides)
     settings.damping = args.damping
-    from ..schema import ConfigError
     try:
-        vehicle = Vehicle(params=settings.params, damping=args.damping)
+        vehicle = Vehicle(params=settings.params, damping=settings.damping)
     except ConfigError:
         raise                               # a broken models/ file: it names itself
     except ValueError as exc:
