@@ -7,6 +7,9 @@ point (or speed 0) is station keeping.
 
 from __future__ import annotations
 
+import bisect
+import math
+
 import numpy as np
 
 
@@ -82,6 +85,16 @@ class RoundedPath:
         # the braking distance, and the time it starts at (at most the whole path)
         self._s_brake = min(total, V * V / (2 * self.decel)) if self.decel > 0 and V > 0 else 0.0
         self._t_brake = (total - self._s_brake) / V if V > 0 else 0.0
+        # plain floats for track_rate (called each control period)
+        self._cum = [float(x) for x in self.cum]
+        self._track = []                 # per piece: (direction, None) or (turn, (r0, t0) n e)
+        for kind, L, data in self.pieces:
+            if kind == "line":
+                d = data[1] - data[0]
+                self._track.append((math.atan2(d[1], d[0]), None))
+            else:
+                _, r0, t0, turn = data
+                self._track.append((turn, (float(r0[0]), float(r0[1]), float(t0[0]), float(t0[1]))))
 
     def _progress(self, t: float) -> tuple:
         """Arc length, speed and tangential acceleration along the path at time t."""
@@ -114,6 +127,28 @@ class RoundedPath:
         # centripetal (V^2 / R toward the centre) plus the tangential
         acc = -(r0 * cp + t0 * sp) / R * (V * V / R) + tangent * at
         return pos, tangent * V, acc
+
+    def track_angle(self, t: float) -> float:
+        """The horizontal direction of travel (rad from north, NED) of the path at time t: its
+        last leg's once it has stopped."""
+        s = min(self._progress(t)[0], self._cum[-1])
+        i = min(max(bisect.bisect_right(self._cum, s) - 1, 0), len(self._track) - 1)
+        value, arc = self._track[i]
+        if arc is None:
+            return value
+        rn, re, tn, te = arc
+        phi = (s - self._cum[i]) / (self._cum[i + 1] - self._cum[i]) * value
+        cp, sp = math.cos(phi), math.sin(phi)
+        return math.atan2(-re * sp + te * cp, -rn * sp + tn * cp)
+
+    def track_rate(self, t: float, h: float) -> float:
+        """The mean turn rate of the direction of travel over [t - h, t + h] (rad/s): V / R on
+        an arc's interior, ramped over 2 h at its ends (h > 0, s)."""
+        a, b = max(t - h, 0.0), t + h
+        if self.speed <= 0 or not self._track:
+            return 0.0
+        d = self.track_angle(b) - self.track_angle(a)
+        return math.atan2(math.sin(d), math.cos(d)) / (b - a)
 
     @property
     def duration(self) -> float:

@@ -57,9 +57,11 @@ def test_waypoints_are_followed_with_way_on(seed):
     r = _run("waypoints", seed)
     m = r.metrics
     assert m["diverged"] is None
-    # regression bound: campaigns 0.36-0.47 m (seeds 1-8), held out 11-14 0.41 m mean; the
-    # issue's 0.3 m is not reached (the rounded corners alone are 0.15 m: docs/control.md)
-    assert m["rms_cross_track_error_m"] < 0.6, m
+    # regression bound: campaign 0.28-0.35 m (seeds 1-8, mean 0.306), held out 11-18
+    # 0.29-0.44 m; this seed 0.285, seed 12 0.296 m. Before the path's turn went to the attitude
+    # loop (docs/control.md history 16) 0.37 / 0.38 m, which this bound rejects. The rounded
+    # corners alone are 0.15 m
+    assert m["rms_cross_track_error_m"] < 0.35, m
     assert np.abs(r.column("theta")).max() < 0.8                    # no porpoising (0.72)
     # the reference was followed round: the vehicle ends near the last leg
     assert np.linalg.norm(r.log[-1, 1:3] - np.array([0.0, 40.0])) < 30.0

@@ -156,7 +156,53 @@ def test_yaw_loop_turns_toward_the_target_and_damps_the_rate():
     assert att.step(0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)[0] > att.step(0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[0]
 
 
+@pytest.mark.parametrize("u", [0.5, 1.0])
+def test_yaw_loop_follows_a_turning_target_without_lag(u):
+    """The nominal yaw axis with its rate damping, I r' = N + N_ur u r, following a target that
+    turns at r0 with r_ref = r0: no steady lag (on -kd r alone it would lag by
+    (kd + |N_ur| u) r0 / kp, 0.1-0.2 rad here)."""
+    att = AttitudeControl(MODEL, CHOICES, GAINS)
+    att.scale = 2.0
+    I, r0, dt = MODEL.I_yaw, 0.25, 0.001
+    psi, r = 0.0, r0
+    for k in range(int(20.0 / dt)):
+        N = att.step(r0 * k * dt, 0.0, psi, 0.0, 0.0, r, u, r_ref=r0)[0]
+        r += dt * (N + P["N_ur"] * u * r) / I
+        psi += dt * r
+    assert abs(wrap_scalar(r0 * 20.0 - psi)) < 1e-3
+    assert r == pytest.approx(r0, rel=1e-3)
+
+
+def test_turn_sideslip_is_the_steady_turn_the_rudders_hold():
+    # the sway-yaw equilibrium written out from the table, unknowns (beta, delta) at kappa:
+    # [[Y_uv, Y_uudr], [N_uv, N_uudr]] [beta, delta] = -[Y_ur - m, N_ur] kappa
+    A = np.array([[P["Y_uv"], P["Y_uudr"]], [P["N_uv"], P["N_uudr"]]])
+    for kappa in (0.05, 0.25):
+        beta, delta = np.linalg.solve(A, -np.array([P["Y_ur"] - P["m"], P["N_ur"]]) * kappa)
+        assert MODEL.turn_sideslip(kappa) == pytest.approx(beta, rel=1e-12)
+        # a turn to starboard: the nose inside the velocity (v < 0), the lift toward the centre
+        assert beta < 0 and P["Y_uv"] * beta > 0
+    assert MODEL.turn_sideslip(-0.1) == pytest.approx(-MODEL.turn_sideslip(0.1), rel=1e-12)
+
+
 # --- guidance -------------------------------------------------------------------------------
+def test_in_transit_the_hull_is_led_into_the_path_turn_and_told_its_rate():
+    g = Guidance(MODEL, CHOICES, GAINS)
+    v_ref, c_hat = [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+    F = [2.0, 0.0, 0.0]
+    g.step(F, 0.0, 0.0, v_ref, c_hat, 1.0, DT, v_want=v_ref, F_ff=F)
+    assert g.transit and g.psi_ref == 0.0 and g.r_ref == 0.0            # a straight leg
+    r_path = 0.2                                                        # 5 m radius to starboard
+    g.step(F, 0.0, 0.0, v_ref, c_hat, 1.0, DT, v_want=v_ref, F_ff=F, r_path=r_path)
+    A = np.array([[P["Y_uv"], P["Y_uudr"]], [P["N_uv"], P["N_uudr"]]])
+    beta = np.linalg.solve(A, -np.array([P["Y_ur"] - P["m"], P["N_ur"]]) * r_path / 1.0)[0]
+    assert g.psi_ref - g.psi_base == pytest.approx(-beta, rel=1e-9) and g.psi_ref > 0
+    assert g.r_ref == r_path
+    # holding station: no rate target
+    g.step(F, 0.0, 0.0, [0.0, 0.0, 0.0], c_hat, 0.0, DT, v_want=[0.0, 0.0, 0.0], F_ff=F, r_path=r_path)
+    assert not g.transit and g.r_ref == 0.0
+
+
 def test_holding_station_the_hull_faces_into_the_current_and_crabs_toward_the_force():
     g = Guidance(MODEL, CHOICES, GAINS)
     current = (0.3, 0.0, 0.0)                       # water flowing north
@@ -299,6 +345,23 @@ def test_rounded_path_is_tangent_continuous_at_the_turn_radius_and_stops_at_the_
                                           * 1.0) / V + V / (2 * a), rel=2e-3)
     # a 90 deg fillet lies at most R (1 - cos 45 deg) off the nearer leg
     assert cross_track(pos, pts).max() == pytest.approx(R * (1 - math.cos(math.pi / 4)), rel=2e-2)
+
+
+def test_rounded_path_track_rate_is_v_over_r_on_the_arcs_and_a_ramp_at_their_ends():
+    from auv_mj.reference import Path, RoundedPath
+    R, V, h = 5.0, 1.0, 0.5
+    ref = RoundedPath(Path([[0.0, 0.0, 0.0], [30.0, 0.0, 0.0], [30.0, -30.0, 0.0]], V), R)
+    t0 = (30.0 - R) / V                                   # the arc starts (a 90 deg turn to port)
+    t1 = t0 + R * math.pi / 2 / V                         # ... and ends
+    # the direction of travel from the positions (a central difference)
+    for t in (5.0, t0 + 1.0, t0 + 4.0, t1 + 3.0):
+        d = ref(t + 1e-4)[0] - ref(t - 1e-4)[0]
+        assert ref.track_angle(t) == pytest.approx(math.atan2(d[1], d[0]), abs=1e-6)
+    assert ref.track_rate(10.0, h) == 0.0 and ref.track_rate(t1 + 5.0, h) == 0.0
+    assert ref.track_rate(0.5 * (t0 + t1), h) == pytest.approx(-V / R, rel=1e-9)
+    # half the window on the arc at either end: half the rate
+    assert ref.track_rate(t0, h) == pytest.approx(-V / (2 * R), rel=1e-9)
+    assert ref.track_rate(t1, h) == pytest.approx(-V / (2 * R), rel=1e-9)
 
 
 def test_bandwidths_scale_with_speed_above_the_crossover_speed():

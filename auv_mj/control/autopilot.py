@@ -227,9 +227,14 @@ class Autopilot:
         kv = lam * (g.pid_kp / g.pid_kd if c.kind == "pid" else g.k1 / g.k2)
         v_want = [v_ref[0] - kv * l1[0], v_ref[1] - kv * l1[1], v_ref[2] - kv * l1[2]]
         # 3.-5. guidance, attitude, allocation
-        X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff)
+        # the path's turn rate, averaged over the attitude loop's time constant either side (a
+        # step of rate at an arc's end, which the hull cannot follow, becomes a ramp)
+        track_rate = getattr(self.reference, "track_rate", None)
+        r_path = 0.0 if track_rate is None else track_rate(t, 1.0 / (lam * g.attitude_omega))
+        X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path)
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,
-                                  float(rate[1]), float(rate[2]), u_r, self.guidance.alpha_ref)
+                                  float(rate[1]), float(rate[2]), u_r, self.guidance.alpha_ref,
+                                  self.guidance.r_ref)
         cmd = self.alloc.allocate(X, Z, N, M, u_r, self.guidance.w, dt)
         if not thruster_on:
             cmd.thrust = 0.0

@@ -16,7 +16,10 @@ own lift does the rest:
   Munk moment (NominalModel.crab_limit). Below speed_floor the crab gain is sized at it; with
   no current estimated (|c^| <= speed_floor) there is no crab: no flow, no lift.
 * In transit (the reference moving) the hull is aimed instead along the velocity through the
-  water the law wants (`_transit`), turning at most at turn_rate. The autopilot rounds the
+  water the law wants (`_transit`), turning at most at turn_rate, and led into the path's turn
+  by the sideslip of the steady turn (NominalModel.turn_sideslip: in a turn the hull's lift,
+  pointing to the centre, needs the nose inside the velocity); the path's turn rate goes to
+  the attitude loop as its rate target (`r_ref`). The autopilot rounds the
   reference path's corners at the tightest steady turn the rudders and the tail hold
   (NominalModel.turn_curvature; reference.RoundedPath) and brakes it to a stop at the end at
   accel_max, so the law is never asked for a turn or a stop the hull cannot make.
@@ -48,6 +51,7 @@ class Guidance:
         self.gamma = 0.0                   # flight path angle through the water, rad
         self.w = 0.0
         self.transit = False               # the reference is moving (_transit)
+        self.r_ref = 0.0                   # yaw rate target (rad/s): the path's turn, in transit
         self.F_filt = None                 # the wanted force, low-passed at omega_a
         self.scale = 1.0                   # the bandwidth schedule's factor (design.py)
         self._kappa = model.turn_curvature()
@@ -71,19 +75,21 @@ class Guidance:
         return max(U, self.c.speed_floor) * self._kappa
 
     def step(self, F_ned, psi: float, theta: float, v_ref, c_hat, u_r: float,
-             dt: float, v_want=None, F_ff=None) -> tuple:
+             dt: float, v_want=None, F_ff=None, r_path: float = 0.0) -> tuple:
         """F_ned: force wanted (N, NED); psi, theta: measured attitude; v_ref: reference velocity
         (NED); c_hat: estimated current (NED); u_r: estimated flow speed along the hull (m/s);
         v_want: the velocity over ground the law wants (its virtual
         control); F_ff: the part of F_ned that is
-        not the law's correction (disturbance and buoyancy), N, NED.
+        not the law's correction (disturbance and buoyancy), N, NED; r_path: the reference's
+        turn rate over ground (rad/s, `RoundedPath.track_rate`).
         Returns (X, Z): the axial and (hovering) vertical force wanted of the tail, body FRD.
         The attitude targets see the force low-passed at the attitude bandwidth (the hull
         cannot follow faster)."""
         c, m = self.c, self.m
         self.transit = transit = v_want is not None and self.moving(v_ref)
+        self.r_ref = 0.0
         if transit:
-            return self._transit(F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff)
+            return self._transit(F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff, v_ref, r_path)
         if self.psi_base is None:
             self.psi_base = psi
             self.F_filt = list(F_ned)
@@ -127,11 +133,12 @@ class Guidance:
         # pitch (gamma = 0); in transit it is the pitch less the path angle (_transit)
         return self._pitch_and_heave(F_ned, self.F_filt, psi, theta, u_r, u_r, 0.0)
 
-    def _transit(self, F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff) -> tuple:
+    def _transit(self, F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff, v_ref, r_path) -> tuple:
         """With the reference moving: aim the hull along the velocity through the water the law
         wants, v_want - c^ (a turn at most at turn_rate: faster, the hull slips and the Munk
-        moment wins), pitch along its path angle plus the angle of attack whose lift carries
-        the steady vertical force F_ff; the axial force as wanted."""
+        moment wins), its nose led into the path's turn by the turn's sideslip, pitch along its
+        path angle plus the angle of attack whose lift carries the steady vertical force F_ff;
+        the axial force as wanted. psi_base: the aim, psi_ref: aim plus lead."""
         c = self.c
         if self.psi_base is None:
             self.psi_base = self.psi_ref = psi
@@ -141,8 +148,11 @@ class Guidance:
         U = max(u_r, Uw)
         step = self.turn_rate(U) * dt
         target = math.atan2(we, wn)
-        self.psi_ref = wrap_scalar(self.psi_ref + max(-step, min(step, wrap_scalar(target - self.psi_ref))))
-        self.psi_base = self.psi_ref
+        self.psi_base = wrap_scalar(self.psi_base + max(-step, min(step, wrap_scalar(target - self.psi_base))))
+        # (the path's curvature: its turn rate over the reference's ground speed)
+        kappa = r_path / math.hypot(v_ref[0], v_ref[1])
+        self.psi_ref = wrap_scalar(self.psi_base - self.m.turn_sideslip(kappa))
+        self.r_ref = r_path
         return self._pitch_and_heave(F_ned, F_ff, psi, theta, u_r, U,
                                      math.atan2(-wd, max(Uw, c.speed_floor)))
 

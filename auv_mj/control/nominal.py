@@ -112,6 +112,16 @@ class NominalModel:
         F = 0.0 if self.azimuthing else abs(self.X_uu) * math.tan(self.tilt_max)
         return abs(per_delta) * self.fin_max + abs(per_force) * F
 
+    def turn_sideslip(self, kappa: float) -> float:
+        """The sideslip beta = v/U (rad) of a steady level turn of curvature kappa (1/m, > 0 to
+        starboard) held by the rudders, from the sway-yaw equilibrium of turn_curvature with the
+        tail's force left out: negative in a turn to starboard (the nose inside the velocity, so
+        that the hull's lift points to the centre). -0.108 rad at the tightest turn."""
+        det = self.Y_uv * self.N_uudr - self.Y_uudr * self.N_uv
+        by = -(self.Y_ur - self.m) * kappa
+        bn = -self.N_ur * kappa
+        return (by * self.N_uudr - self.Y_uudr * bn) / det
+
     def flow_from_force(self, X: float, Y: float, Z: float, u: float | None = None) -> tuple:
         """Velocity through the water (u_r, v_r, w_r), body FRD, whose nominal hydrodynamic force
         is (X, Y, Z) (N, body): X = X_uu u|u|, Y = Y_uv |u| v + Y_vv v|v| (and Z alike), inverted
