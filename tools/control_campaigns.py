@@ -2,7 +2,10 @@
 as an `auv-mj campaign` over seeds 1-8, then one table (mean, 95 % interval, worst, settled).
 
     python tools/control_campaigns.py [--out out/control] [--only NAME ...] [--table-only]
+                                      [--seed-start K] [--held-out DIR]
 
+`--seed-start 11` runs the same rows on seeds 11-18, none of which any design choice was tried
+on; `--held-out DIR` adds such a campaign's mean and interval to the table as a column.
 Reruns skip finished seeds (the campaign's own resume); the table goes to OUT/table.md and
 OUT/table.json. Each row names its scenario and overrides, so any row can be rerun by hand.
 """
@@ -61,36 +64,23 @@ def slug(name: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in name).strip("_")
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", type=Path, default=Path("out/control"))
-    ap.add_argument("--seeds", type=int, default=8)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--only", nargs="*", default=None, help="run only these rows (by slug)")
-    ap.add_argument("--table-only", action="store_true")
-    a = ap.parse_args(argv)
-    rows = configs()
-    if not a.table_only:
-        for name, scen, over in rows:
-            if a.only and slug(name) not in a.only:
-                continue
-            cmd = ["auv-mj", "campaign", *scen, "--seeds", str(a.seeds), "--workers", str(a.workers),
-                   "--out", str(a.out / slug(name))]
-            for o in over:
-                cmd += ["--set", o]
-            print(" ".join(cmd), flush=True)
-            subprocess.run(cmd, check=False)
+def _interval(e) -> str:
+    return f"{e[0]:.3f} [{e[1][0]:.3f}, {e[1][1]:.3f}]" if e else "n/a"
+
+
+def collect(out_dir: Path, rows) -> tuple[list, list]:
+    """The table's rows from the campaigns under out_dir: (rows, paired differences)."""
     from auv_mj.campaign import describe
     table, out = [], []
     keys = ("rms_position_error_m", "rms_cross_track_error_m", "thrust_energy", "duty_cycle")
     for name, scen, over in rows:
-        f = a.out / slug(name) / "summary.json"
+        f = out_dir / slug(name) / "summary.json"
         if not f.exists():
             continue
         s = json.loads(f.read_text())
         for sc in scen:
             per = s["per_scenario"][sc]
-            runs = sorted((a.out / slug(name) / sc).glob("seed_*/metrics.json"))
+            runs = sorted((out_dir / slug(name) / sc).glob("seed_*/metrics.json"))
             ms = [json.loads(r.read_text()) for r in runs]
             path = ms and ms[0].get("rms_cross_track_error_m") is not None
             if path:                       # a path: judged by the cross-track error (issue 9)
@@ -113,19 +103,59 @@ def main(argv=None) -> int:
             table.append(row)
         if "paired" in s and s["paired"]:
             out.append((name, s["paired"]))
-    lines = ["| configuration | scenario | rms error after settling [m], mean [95 % CI] | worst seed [m] | "
-             "settled within 120 s | thrust energy [N^2 s] | duty |", "|---|---|---|---|---|---|---|"]
+    return table, out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=Path("out/control"))
+    ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--seed-start", type=int, default=1)
+    ap.add_argument("--held-out", type=Path, default=None,
+                    help="a campaign directory on other seeds, shown as a column beside")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--only", nargs="*", default=None, help="run only these rows (by slug)")
+    ap.add_argument("--table-only", action="store_true")
+    a = ap.parse_args(argv)
+    rows = configs()
+    if not a.table_only:
+        for name, scen, over in rows:
+            if a.only and slug(name) not in a.only:
+                continue
+            cmd = ["auv-mj", "campaign", *scen, "--seeds", str(a.seeds), "--seed-start",
+                   str(a.seed_start), "--workers", str(a.workers), "--out", str(a.out / slug(name))]
+            for o in over:
+                cmd += ["--set", o]
+            print(" ".join(cmd), flush=True)
+            subprocess.run(cmd, check=False)
+    table, out = collect(a.out, rows)
+    held = {}
+    if a.held_out is not None:
+        held = {(r["row"], r["scenario"]): r for r in collect(a.held_out, rows)[0]}
+    head = ("| configuration | scenario | rms error after settling [m], mean [95 % CI] | worst seed [m] | "
+            "settled within 120 s | thrust energy [N^2 s] | duty |")
+    rule = "|---|---|---|---|---|---|---|"
+    if held:
+        head += " held-out seeds: mean [95 % CI], worst [m] |"
+        rule += "---|"
+    lines = [head, rule]
     for r in table:
         e = r.get("error")
-        es = f"{e[0]:.3f} [{e[1][0]:.3f}, {e[1][1]:.3f}]" if e else "n/a"
         en = r.get("thrust_energy")
         du = r.get("duty_cycle")
         label = "cross-track " if r.get("path") else ""
-        lines.append(f"| {r['row']} | {r['scenario']} | {label}{es} | {r['worst_rms']:.3f} | "
-                     f"{r['settled']}/{r['n']} ({r['settled_any']} ever) | "
-                     f"{en[0]:.0f} | {du[0]:.2f} |")
+        line = (f"| {r['row']} | {r['scenario']} | {label}{_interval(e)} | {r['worst_rms']:.3f} | "
+                f"{r['settled']}/{r['n']} ({r['settled_any']} ever) | "
+                f"{en[0]:.0f} | {du[0]:.2f} |")
+        if held:
+            h = held.get((r["row"], r["scenario"]))
+            line += f" {_interval(h.get('error'))}, {h['worst_rms']:.3f} |" if h else " n/a |"
+        lines.append(line)
     (a.out / "table.md").write_text("\n".join(lines) + "\n")
-    (a.out / "table.json").write_text(json.dumps({"rows": table, "paired": out}, indent=1))
+    record = {"rows": table, "paired": out}
+    if held:
+        record["held_out"] = list(held.values())
+    (a.out / "table.json").write_text(json.dumps(record, indent=1))
     print("\n".join(lines))
     return 0
 
