@@ -4,7 +4,8 @@ as an `auv-mj campaign` over seeds 1-8, then one table (mean, 95 % interval, wor
     python tools/control_campaigns.py [--out out/control] [--only NAME ...] [--table-only]
                                       [--seed-start K] [--held-out DIR]
 
-`--seed-start 11` runs the same rows on seeds 11-18, on which no gain or design choice was set; `--held-out DIR` adds such a campaign's mean and interval to the table as a column.
+`--seed-start 11` runs the same rows on seeds 11-18, on which no gain or design choice was
+set; `--held-out DIR` adds such a campaign's mean and interval to the table as a column.
 Reruns skip finished seeds (the campaign's own resume); the table goes to OUT/table.md and
 OUT/table.json. Each row names its scenario and overrides, so any row can be rerun by hand.
 """
