@@ -57,8 +57,8 @@ def test_waypoints_are_followed_with_way_on(seed):
     r = _run("waypoints", seed)
     m = r.metrics
     assert m["diverged"] is None
-    # regression bound: campaign 0.28-0.35 m (seeds 1-8, mean 0.306), held out 11-18
-    # 0.29-0.44 m; this seed 0.285, seed 12 0.296 m. Before the path's turn went to the attitude
+    # regression bound: campaign 0.29-0.35 m (seeds 1-8, mean 0.304), held out 11-18
+    # 0.29-0.37 m; this seed 0.287, seed 12 0.297 m. Before the path's turn went to the attitude
     # loop (docs/control.md history 16) 0.37 / 0.38 m, which this bound rejects. The rounded
     # corners alone are 0.15 m
     assert m["rms_cross_track_error_m"] < 0.35, m
@@ -72,7 +72,7 @@ def test_depth_change_in_transit_follows_the_glide_path(seed):
     r = _run("depth_change_transit", seed)
     m = r.metrics
     assert m["diverged"] is None
-    # the 0.3 m (seeds 1-8: 0.14-0.20 m, held out 11-14: 0.16 m mean); a vehicle that
+    # the 0.3 m (seeds 1-8: 0.14-0.20 m, held out 11-18: 0.17 m mean); a vehicle that
     # coasts on at 5 m ends 10 m off the path
     assert m["rms_cross_track_error_m"] < 0.3, m
     z = r.column("z")

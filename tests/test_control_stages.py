@@ -264,6 +264,23 @@ def test_a_yaw_moment_without_axial_demand_is_made_by_alternating_thrust():
     assert abs(f[:, 0].mean()) < 0.1 * np.abs(f[:, 0]).mean()   # ... with no net axial force
 
 
+@pytest.mark.parametrize("scale", [1.0, 2.5])
+def test_the_alternations_yaw_authority_scales_with_the_bandwidth_schedule(scale):
+    """A yaw moment beyond anything the tail gives, no axial force, fins dead (at rest): the
+    mean cross force the alternation makes is at most tan(tilt_max) times its allowance
+    scale * m_x dither_speed / swing_time, and reaches most of it; the axial impulse per side,
+    scale * m_x dither_speed, sets the swings."""
+    al = TailAllocation(MODEL, GAINS, CHOICES.speed_floor)
+    al.scale = scale
+    A = scale * MODEL.m_axis[0] * CHOICES.dither_speed / (2 * MODEL.tilt_max / MODEL.slew_rate)
+    fy = []
+    for _ in range(4000):                           # 200 s
+        fy.append(tail_force(al.allocate(0.0, 0.0, 100.0, 0.0, 0.0, 0.0, DT))[1])
+    fy = np.array(fy[400:])
+    assert np.abs(fy).max() <= math.tan(MODEL.tilt_max) * A * (1 + 1e-9)
+    assert -fy.mean() > 0.6 * math.tan(MODEL.tilt_max) * A
+
+
 def test_fins_take_the_moments_first_with_way_on():
     al = TailAllocation(MODEL, GAINS, CHOICES.speed_floor)
     cmd = al.allocate(1.0, 0.0, 0.2, 0.0, 1.5, 1.0, DT)   # small yaw moment at 1.5 m/s

@@ -16,7 +16,10 @@ the CB) gives the force f and the moments N = -l f_y, M = l f_z.
    NOTES.md): a side is held until the axial impulse it adds beyond the wanted reaches
    E = m_x dither_speed, a sigma-delta modulation whose mean axial force is the wanted one.
    A side change swings the tilt across the cone in t_s = 2 tilt_max / slew_rate, so a side is
-   held at least t_s, and A = E / t_s: the surge jitters by about dither_speed. Where the
+   held at least t_s, and A = E / t_s: the surge jitters by about dither_speed. Like every
+   bandwidth, E and A scale with the bandwidth schedule's factor (design.py; 1 holding station):
+   above the crossover speed the jitter accepted is the same fraction of the speed, and the
+   yaw authority the alternation gives grows with it. Where the
    cone holds f on the other side (the axial force wanted changed sign), the propeller
    reverses at once. The azimuthing variant has no cone: f is made as it is.
 4. The gimbal slews at most slew_rate per axis: the thrust is f's projection on where the gimbal
@@ -51,6 +54,7 @@ class TailAllocation:
         self.swing_time = gains.swing_time
         self.held = 0.0                    # time the present side has been held, s
         self._t = math.tan(model.tilt_max) if not model.azimuthing else math.inf
+        self.scale = 1.0                   # the bandwidth schedule's factor (design.py)
 
     def allocate(self, X: float, Z: float, N: float, M: float, u: float, w: float,
                  dt: float) -> ActuatorCommand:
@@ -75,7 +79,7 @@ class TailAllocation:
         side = 1.0
         if not m.azimuthing:
             t = self._t
-            avail = t * (abs(fx) + g.dither_force)       # 3. cross force, yaw first
+            avail = t * (abs(fx) + self.scale * g.dither_force)   # 3. cross force, yaw first
             fy = max(-avail, min(avail, fy))
             zmax = math.sqrt(max(0.0, avail * avail - fy * fy))
             fz = max(-zmax, min(zmax, fz))
@@ -89,7 +93,7 @@ class TailAllocation:
                 side = math.copysign(1.0, fx) if fx != 0 else side
                 self.impulse = 0.0
             else:                                         # dither
-                if side * self.impulse > self.impulse_max and self.held >= self.swing_time:
+                if side * self.impulse > self.scale * self.impulse_max and self.held >= self.swing_time:
                     side = -side
                 excess = side * need - fx
                 self.impulse += excess * dt

@@ -187,7 +187,7 @@ class Autopilot:
         # the reference's speed (in transit the flow speed to within the current; the estimate
         # u_r is too noisy to schedule on; holding station lambda = 1)
         self.scale = lam = bandwidth_scale(math.hypot(*v_ref), mdl.crossover_speed)
-        obs.scale = self.guidance.scale = self.attitude.scale = lam
+        obs.scale = self.guidance.scale = self.attitude.scale = self.alloc.scale = lam
         # 2. position law
         # (plain-float lists written out: per control period, comprehensions cost microseconds)
         l1 = [p_hat[0] - p_ref[0], p_hat[1] - p_ref[1], p_hat[2] - p_ref[2]]
