@@ -85,16 +85,51 @@ class RoundedPath:
         # the braking distance, and the time it starts at (at most the whole path)
         self._s_brake = min(total, V * V / (2 * self.decel)) if self.decel > 0 and V > 0 else 0.0
         self._t_brake = (total - self._s_brake) / V if V > 0 else 0.0
-        # plain floats for track_rate (called each control period)
+        # the unwrapped horizontal direction of travel, for track_rate (called each control
+        # period: plain floats). Per piece: (direction at its start, None) for a line, or
+        # (direction at its start, sense of the turn, (r0, t0) north and east) for an arc. A leg
+        # with no horizontal extent (straight down) keeps the direction before it.
         self._cum = [float(x) for x in self.cum]
-        self._track = []                 # per piece: (direction, None) or (turn, (r0, t0) n e)
+        self._track = []
+        chi = None
         for kind, L, data in self.pieces:
             if kind == "line":
                 d = data[1] - data[0]
-                self._track.append((math.atan2(d[1], d[0]), None))
+                if math.hypot(d[0], d[1]) > 1e-9 * L:
+                    a = math.atan2(d[1], d[0])
+                    chi = a if chi is None else chi + _wrap(a - chi)
+                self._track.append((chi, None))
             else:
                 _, r0, t0, turn = data
-                self._track.append((turn, (float(r0[0]), float(r0[1]), float(t0[0]), float(t0[1]))))
+                arc = (float(r0[0]), float(r0[1]), float(t0[0]), float(t0[1]))
+                # sense: +1 to starboard (the centre, along -r0, to the right of the tangent
+                # t0: -r0 . (-t0_e, t0_n) > 0), 0 for a corner in a vertical plane
+                cross = arc[0] * arc[3] - arc[1] * arc[2]
+                sense = math.copysign(1.0, cross) if abs(cross) > 1e-9 * L * L else 0.0
+                a = math.atan2(arc[3], arc[2]) if math.hypot(arc[2], arc[3]) > 1e-9 * L else chi
+                chi = a if chi is None else (chi if a is None else chi + _wrap(a - chi))
+                self._track.append((chi, (sense, turn, arc)))
+                chi = self._arc_angle(chi, sense, turn, arc, 1.0)
+        self._track = [(0.0 if c is None else c, arc) for c, arc in self._track]
+
+    @staticmethod
+    def _arc_angle(chi0, sense, turn, arc, f):
+        """The unwrapped direction of travel a fraction f along an arc starting at chi0."""
+        if chi0 is None:
+            return None
+        rn, re, tn, te = arc
+        phi = f * turn
+        cp, sp = math.cos(phi), math.sin(phi)
+        dn, de = -rn * sp + tn * cp, -re * sp + te * cp
+        if math.hypot(dn, de) <= 1e-12 * (abs(rn) + abs(re) + abs(tn) + abs(te)):
+            return chi0
+        d = _wrap(math.atan2(de, dn) - chi0)
+        # the horizontal direction turns one way along the arc, by at most pi
+        if sense > 0 and d < 0:
+            d += 2 * math.pi
+        elif sense < 0 and d > 0:
+            d -= 2 * math.pi
+        return chi0 + d
 
     def _progress(self, t: float) -> tuple:
         """Arc length, speed and tangential acceleration along the path at time t."""
@@ -129,17 +164,17 @@ class RoundedPath:
         return pos, tangent * V, acc
 
     def track_angle(self, t: float) -> float:
-        """The horizontal direction of travel (rad from north, NED) of the path at time t: its
-        last leg's once it has stopped."""
+        """The horizontal direction of travel (rad from north, NED) of the path at time t,
+        unwrapped along the path (a U-turn to port goes from 0 to -pi, not to +pi); the last
+        leg's once it has stopped."""
         s = min(self._progress(t)[0], self._cum[-1])
         i = min(max(bisect.bisect_right(self._cum, s) - 1, 0), len(self._track) - 1)
-        value, arc = self._track[i]
+        chi, arc = self._track[i]
         if arc is None:
-            return value
-        rn, re, tn, te = arc
-        phi = (s - self._cum[i]) / (self._cum[i + 1] - self._cum[i]) * value
-        cp, sp = math.cos(phi), math.sin(phi)
-        return math.atan2(-re * sp + te * cp, -rn * sp + tn * cp)
+            return chi
+        sense, turn, vec = arc
+        f = (s - self._cum[i]) / (self._cum[i + 1] - self._cum[i])
+        return self._arc_angle(chi, sense, turn, vec, f)
 
     def track_rate(self, t: float, h: float) -> float:
         """The mean turn rate of the direction of travel over [t - h, t + h] (rad/s): V / R on
@@ -147,11 +182,15 @@ class RoundedPath:
         a, b = max(t - h, 0.0), t + h
         if self.speed <= 0 or not self._track:
             return 0.0
-        d = self.track_angle(b) - self.track_angle(a)
-        return math.atan2(math.sin(d), math.cos(d)) / (b - a)
+        return (self.track_angle(b) - self.track_angle(a)) / (b - a)
 
     @property
     def duration(self) -> float:
         if self.speed <= 0:
             return 0.0
         return self._t_brake + (self.speed / self.decel if self._s_brake > 0 else 0.0)
+
+
+def _wrap(a: float) -> float:
+    """a wrapped to [-pi, pi)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi

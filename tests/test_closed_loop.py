@@ -57,8 +57,8 @@ def test_waypoints_are_followed_with_way_on(seed):
     r = _run("waypoints", seed)
     m = r.metrics
     assert m["diverged"] is None
-    # regression bound: campaign 0.29-0.35 m (seeds 1-8, mean 0.304), held out 11-18
-    # 0.29-0.37 m; this seed 0.287, seed 12 0.297 m. Before the path's turn went to the attitude
+    # regression bound: campaign 0.28-0.37 m (seeds 1-8, mean 0.313), held out 11-18
+    # 0.30-0.36 m; this seed 0.308, seed 12 0.304 m. Before the path's turn went to the attitude
     # loop (docs/control.md history 16) 0.37 / 0.38 m, which this bound rejects. The rounded
     # corners alone are 0.15 m
     assert m["rms_cross_track_error_m"] < 0.35, m

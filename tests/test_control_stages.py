@@ -173,6 +173,19 @@ def test_yaw_loop_follows_a_turning_target_without_lag(u):
     assert r == pytest.approx(r0, rel=1e-3)
 
 
+def test_yaw_loop_feeds_the_steady_turns_moments_forward():
+    """On a steady turn's target (heading, rate and sideslip as wanted), the yaw moment is the
+    one the turn needs of the actuators: the plant's yaw damping N_ur u r and the Munk moment
+    N_uv u^2 beta of its sideslip, cancelled."""
+    att = AttitudeControl(MODEL, CHOICES, GAINS)
+    att.scale = 2.76
+    u, r, beta = 1.0, 0.25, -0.108
+    N = att.step(0.3, 0.0, 0.3, 0.0, 0.0, r, u, r_ref=r, beta_ref=beta)[0]
+    assert N == pytest.approx(-(P["N_ur"] * u * r + P["N_uv"] * u * u * beta), rel=1e-12)
+    # and the moment to the other side in a turn to port
+    assert att.step(0.3, 0.0, 0.3, 0.0, 0.0, -r, u, r_ref=-r, beta_ref=-beta)[0] == pytest.approx(-N)
+
+
 def test_turn_sideslip_is_the_steady_turn_the_rudders_hold():
     # the sway-yaw equilibrium written out from the table, unknowns (beta, delta) at kappa:
     # [[Y_uv, Y_uudr], [N_uv, N_uudr]] [beta, delta] = -[Y_ur - m, N_ur] kappa
@@ -198,9 +211,34 @@ def test_in_transit_the_hull_is_led_into_the_path_turn_and_told_its_rate():
     beta = np.linalg.solve(A, -np.array([P["Y_ur"] - P["m"], P["N_ur"]]) * r_path / 1.0)[0]
     assert g.psi_ref - g.psi_base == pytest.approx(-beta, rel=1e-9) and g.psi_ref > 0
     assert g.r_ref == r_path
+    assert g.beta_ref == pytest.approx(beta, rel=1e-9)
+    # a shrunk arc turning faster than the hull can: the rate target and the lead held to the
+    # tightest turn the planner allows
+    g.step(F, 0.0, 0.0, v_ref, c_hat, 1.0, DT, v_want=v_ref, F_ff=F, r_path=5.0)
+    assert g.r_ref == pytest.approx(g.turn_rate(1.0)) and g.turn_rate(1.0) < 5.0
+    assert g.beta_ref == pytest.approx(MODEL.turn_sideslip(MODEL.turn_curvature()), rel=1e-9)
+    # the curvature is the one through the water: a current from astern (0.2 m/s) makes the
+    # same ground turn tighter through the water
+    g.step(F, 0.0, 0.0, v_ref, [0.2, 0.0, 0.0], 0.8, DT, v_want=v_ref, F_ff=F, r_path=0.1)
+    assert g.beta_ref == pytest.approx(MODEL.turn_sideslip(0.1 / 0.8), rel=1e-9)
     # holding station: no rate target
     g.step(F, 0.0, 0.0, [0.0, 0.0, 0.0], c_hat, 0.0, DT, v_want=[0.0, 0.0, 0.0], F_ff=F, r_path=r_path)
-    assert not g.transit and g.r_ref == 0.0
+    assert not g.transit and g.r_ref == 0.0 and g.beta_ref == 0.0
+
+
+def test_moving_off_from_station_keeping_keeps_the_heading_target():
+    """Holding station the target is the base plus the crab; when the reference starts to
+    move the transit aim starts from that target, not from the base (no jump of a crab)."""
+    g = Guidance(MODEL, CHOICES, GAINS)
+    c_hat = [-0.2, 0.0, 0.0]                       # a current from ahead (the hull faces north)
+    F = [1.0, 3.0, 0.0]                            # a lateral force wanted: a crab
+    for _ in range(5):
+        g.step(F, 0.0, 0.0, [0.0, 0.0, 0.0], c_hat, 0.2, DT, v_want=[0.0, 0.0, 0.0], F_ff=F)
+    held = g.psi_ref
+    assert abs(wrap(held - g.psi_base)) > 1e-3      # crabbing
+    v = [0.5, 0.0, 0.0]
+    g.step(F, held, 0.0, v, c_hat, 0.7, 1e-9, v_want=[0.5, 0.0, 0.0], F_ff=F)
+    assert g.transit and g.psi_ref == pytest.approx(held, abs=1e-6)
 
 
 def test_holding_station_the_hull_faces_into_the_current_and_crabs_toward_the_force():
@@ -379,6 +417,21 @@ def test_rounded_path_track_rate_is_v_over_r_on_the_arcs_and_a_ramp_at_their_end
     # half the window on the arc at either end: half the rate
     assert ref.track_rate(t0, h) == pytest.approx(-V / (2 * R), rel=1e-9)
     assert ref.track_rate(t1, h) == pytest.approx(-V / (2 * R), rel=1e-9)
+
+
+def test_track_rate_keeps_the_sense_of_a_u_turn_and_ignores_a_vertical_leg():
+    from auv_mj.reference import Path, RoundedPath
+    # a U-turn to port on a shrunk arc (radius 0.1 m): the rate is to port all through it
+    ref = RoundedPath(Path([[0.0, 0.0, 0.0], [20.0, 0.0, 0.0], [20.0, -0.2, 0.0],
+                            [0.0, -0.2, 0.0]], 1.0), 3.97)
+    rates = [ref.track_rate(t, 0.6) for t in np.arange(15.0, 25.0, 0.01)]
+    assert max(rates) <= 0.0 and min(rates) < -2.0
+    total = (ref.track_angle(30.0) - ref.track_angle(0.0))
+    assert total == pytest.approx(-math.pi, abs=1e-9)              # half a turn to port
+    # east, then straight down: the horizontal direction stays east, no turn
+    ref = RoundedPath(Path([[0.0, 0.0, 0.0], [0.0, 10.0, 0.0], [0.0, 10.0, 10.0]], 1.0), 3.97)
+    assert all(ref.track_rate(t, 0.6) == 0.0 for t in np.arange(0.0, 25.0, 0.05))
+    assert ref.track_angle(15.0) == pytest.approx(math.pi / 2)
 
 
 def test_bandwidths_scale_with_speed_above_the_crossover_speed():

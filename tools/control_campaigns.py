@@ -4,8 +4,9 @@ as an `auv-mj campaign` over seeds 1-8, then one table (mean, 95 % interval, wor
     python tools/control_campaigns.py [--out out/control] [--only NAME ...] [--table-only]
                                       [--seed-start K] [--held-out DIR]
 
-`--seed-start 11` runs the same rows on seeds 11-18, on which no gain or design choice was
-set; `--held-out DIR` adds such a campaign's mean and interval to the table as a column.
+`--seed-start 11 --out OTHER_DIR` runs the same rows on seeds 11-18, on which no gain or design
+choice was set (give it its own directory: each table reads the seeds its summary names);
+`--held-out DIR` adds such a campaign's mean and interval to the table as a column.
 Reruns skip finished seeds (the campaign's own resume); the table goes to OUT/table.md and
 OUT/table.json. Each row names its scenario and overrides, so any row can be rerun by hand.
 """
@@ -80,8 +81,9 @@ def collect(out_dir: Path, rows) -> tuple[list, list]:
         s = json.loads(f.read_text())
         for sc in scen:
             per = s["per_scenario"][sc]
-            runs = sorted((out_dir / slug(name) / sc).glob("seed_*/metrics.json"))
-            ms = [json.loads(r.read_text()) for r in runs]
+            # the campaign's own seeds only (another campaign's in the same directory would mix)
+            runs = [out_dir / slug(name) / sc / f"seed_{k}" / "metrics.json" for k in s["seeds"]]
+            ms = [json.loads(r.read_text()) for r in runs if r.exists()]
             path = ms and ms[0].get("rms_cross_track_error_m") is not None
             if path:                       # a path: judged by the cross-track error (issue 9)
                 rms = [m["rms_cross_track_error_m"] for m in ms]
@@ -132,6 +134,8 @@ def main(argv=None) -> int:
     held = {}
     if a.held_out is not None:
         held = {(r["row"], r["scenario"]): r for r in collect(a.held_out, rows)[0]}
+        if not held:
+            print(f"warning: no campaign rows under {a.held_out}", file=sys.stderr)
     head = ("| configuration | scenario | rms error after settling [m], mean [95 % CI] | worst seed [m] | "
             "settled within 120 s | thrust energy [N^2 s] | duty |")
     rule = "|---|---|---|---|---|---|---|"

@@ -26,10 +26,12 @@ class AttitudeControl:
         self.scale = 1.0                  # the bandwidth schedule's factor (design.py)
 
     def step(self, psi_ref: float, theta_ref: float, psi: float, theta: float, q: float,
-             r: float, u: float, alpha_ref: float = None, r_ref: float = 0.0) -> tuple[float, float]:
+             r: float, u: float, alpha_ref: float = None, r_ref: float = 0.0,
+             beta_ref: float = 0.0) -> tuple[float, float]:
         """(N, M): yaw and pitch moment wanted (N m, body FRD) at flow speed u (m/s); the Munk
         moment fed forward at the angle of attack alpha_ref (default: theta_ref, a flow that is
-        horizontal); r_ref: the yaw rate target (rad/s; the path's turn in transit)."""
+        horizontal); r_ref, beta_ref: the yaw rate and sideslip targets (rad/s, rad; a steady
+        turn's, in transit), whose moments (yaw damping, Munk) are fed forward."""
         if alpha_ref is None:
             alpha_ref = theta_ref
         m, g, s = self.m, self.g, self.scale
@@ -37,9 +39,10 @@ class AttitudeControl:
         wa = s * g.attitude_omega
         k_yaw = -abs(m.N_uv) * uu
         # (on the rate error: a target turning at r_ref, tracked on -kd r, lags by kd r_ref / kp,
-        # 14 deg in the tightest turn at 1 m/s; the turn's yaw damping N_ur u r fed forward)
+        # 14 deg in the tightest turn at 1 m/s; the steady turn's moments fed forward: its yaw
+        # damping N_ur u r and the Munk moment N_uv u^2 beta of its sideslip)
         N = (m.I_yaw * wa * wa - k_yaw) * wrap_scalar(psi_ref - psi) - s * g.yaw_kd * (r - r_ref) \
-            - m.N_ur * u * r_ref
+            - m.N_ur * u * r_ref - m.N_uv * uu * beta_ref
         k_pitch = m.righting - abs(m.M_uw) * uu
         M = (max(0.0, m.I_pitch * wa * wa - k_pitch) * (theta_ref - theta) - s * g.pitch_kd * q
              + m.righting * math.sin(theta_ref) - abs(m.M_uw) * uu * alpha_ref)

@@ -234,7 +234,7 @@ class Autopilot:
         X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path)
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,
                                   float(rate[1]), float(rate[2]), u_r, self.guidance.alpha_ref,
-                                  self.guidance.r_ref)
+                                  self.guidance.r_ref, self.guidance.beta_ref)
         cmd = self.alloc.allocate(X, Z, N, M, u_r, self.guidance.w, dt)
         if not thruster_on:
             cmd.thrust = 0.0

@@ -52,6 +52,7 @@ class Guidance:
         self.w = 0.0
         self.transit = False               # the reference is moving (_transit)
         self.r_ref = 0.0                   # yaw rate target (rad/s): the path's turn, in transit
+        self.beta_ref = 0.0                # sideslip target (rad): the turn's, in transit
         self.F_filt = None                 # the wanted force, low-passed at omega_a
         self.scale = 1.0                   # the bandwidth schedule's factor (design.py)
         self._kappa = model.turn_curvature()
@@ -86,9 +87,12 @@ class Guidance:
         The attitude targets see the force low-passed at the attitude bandwidth (the hull
         cannot follow faster)."""
         c, m = self.c, self.m
+        entering = not self.transit
         self.transit = transit = v_want is not None and self.moving(v_ref)
-        self.r_ref = 0.0
+        self.r_ref = self.beta_ref = 0.0
         if transit:
+            if entering and self.psi_base is not None:
+                self.psi_base = self.psi_ref      # (from holding station: the crab carried over)
             return self._transit(F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff, v_ref, r_path)
         if self.psi_base is None:
             self.psi_base = psi
@@ -138,7 +142,11 @@ class Guidance:
         wants, v_want - c^ (a turn at most at turn_rate: faster, the hull slips and the Munk
         moment wins), its nose led into the path's turn by the turn's sideslip, pitch along its
         path angle plus the angle of attack whose lift carries the steady vertical force F_ff;
-        the axial force as wanted. psi_base: the aim, psi_ref: aim plus lead."""
+        the axial force as wanted. psi_base: the aim, psi_ref: aim plus lead. The turn's
+        curvature through the water is the path's turn rate over the speed through the water
+        (in a uniform current the hull turns as in still water), within the tightest the planner
+        allows (a shrunk arc turns faster than the hull can: the rate too is held to
+        turn_rate)."""
         c = self.c
         if self.psi_base is None:
             self.psi_base = self.psi_ref = psi
@@ -149,10 +157,12 @@ class Guidance:
         step = self.turn_rate(U) * dt
         target = math.atan2(we, wn)
         self.psi_base = wrap_scalar(self.psi_base + max(-step, min(step, wrap_scalar(target - self.psi_base))))
-        # (the path's curvature: its turn rate over the reference's ground speed)
-        kappa = r_path / math.hypot(v_ref[0], v_ref[1])
-        self.psi_ref = wrap_scalar(self.psi_base - self.m.turn_sideslip(kappa))
-        self.r_ref = r_path
+        k_max = self._kappa
+        kappa = max(-k_max, min(k_max, r_path / max(Uw, c.speed_floor)))
+        self.beta_ref = self.m.turn_sideslip(kappa)
+        self.psi_ref = wrap_scalar(self.psi_base - self.beta_ref)
+        r_max = self.turn_rate(U)
+        self.r_ref = max(-r_max, min(r_max, r_path))
         return self._pitch_and_heave(F_ned, F_ff, psi, theta, u_r, U,
                                      math.atan2(-wd, max(Uw, c.speed_floor)))
 
