@@ -147,6 +147,22 @@ def test_list_and_compare(tmp_path, capsys):
     assert code == 2 and "no metrics.json" in err
 
 
+def test_run_summary_names_the_error_it_reports(tmp_path, capsys):
+    """The summary line says which error it gives: a path's cross-track error, or the rms after
+    settling, or, for a run that never settled, over the run (never "after settling at n/a")."""
+    quiet = ["--set", "output.recording=false", "--set", "output.figures=false"]
+    code, out, _ = run_cli(["run", "waypoints", "--out", str(tmp_path / "w"), "--set", "duration=4.0",
+                            *quiet], capsys)
+    assert code == 0 and "cross-track error" in out and "while the reference moves" in out
+    m = json.loads((tmp_path / "w" / "metrics.json").read_text())
+    assert f"{m['rms_cross_track_error_m']:.3g} m rms" in out
+    # 1 s of station keeping from 2 m off: not settled
+    code, out, _ = run_cli(["run", "station_keeping", "--out", str(tmp_path / "s"), "--set",
+                            "duration=1.0", "--set", "initial.eta=[2.0,0.0,10.0,0.0,0.0,3.14159]",
+                            *quiet], capsys)
+    assert code == 0 and "not settled" in out and "n/a" not in out
+
+
 def test_scenarios_readme_documents_every_key():
     assert scenario.readme_table() in scenario.README.read_text()
 

@@ -56,11 +56,24 @@ def run(args) -> int:
         raise Diverged(f"{result.diverged}; outputs up to then are in {out}/")
     if not args.quiet:
         m = result.metrics
-        print(f"{sc['name']} ({sc['controller']['kind']}, seed {sc['seed']}): "
-              f"rms error {_fmt(m['rms_position_error_m'])} m after settling at {_fmt(m['settling_time_s'])} s, "
+        print(f"{sc['name']} ({sc['controller']['kind']}, seed {sc['seed']}): {_error(m, sc)}, "
               f"duty {m['duty_cycle']:.2f}, thrust energy {m['thrust_energy']:.1f} N^2 s, "
               f"{m['realtime_factor']:.1f}x real time -> {out}/", file=sys.stdout)
     return 0
+
+
+def _error(m: dict, sc: dict) -> str:
+    """The run's error in words: a path's cross-track error, or the rms after settling, or, for
+    a run that never settled, over the run and its second half."""
+    if m.get("rms_cross_track_error_m") is not None:
+        return (f"cross-track error {_fmt(m['rms_cross_track_error_m'])} m rms while the reference "
+                f"moves (max {_fmt(m['max_cross_track_error_m'])} m)")
+    if m["settled"]:
+        return (f"rms error {_fmt(m['rms_position_error_m'])} m after settling at "
+                f"{_fmt(m['settling_time_s'])} s")
+    return (f"not settled (within {sc['output']['settle_band']:g} m): rms error "
+            f"{_fmt(m['rms_position_error_m'])} m over the run, "
+            f"{_fmt(m['rms_position_error_second_half_m'])} m over its second half")
 
 
 def _fmt(x) -> str:
