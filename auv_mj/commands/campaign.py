@@ -44,7 +44,8 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-HEADLINE = ("rms_position_error_m", "thrust_energy", "duty_cycle")
+# (a path's cross-track error where there is one: a set-point's mean is None and not shown)
+HEADLINE = ("rms_position_error_m", "rms_cross_track_error_m", "thrust_energy", "duty_cycle")
 
 
 def run(args) -> int:
