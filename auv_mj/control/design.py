@@ -77,8 +77,9 @@ class DesignChoices:
     pitch_max: float = _f(0.4, "largest pitch target; hovering, the tail's vertical force is "
                           "capped at what pitches the hull this much", "rad", min=0.0, max=1.5)
     dither_speed: float = _f(0.1, "surge-speed jitter accepted while the tilt cone alternates "
-                             "forward and reverse thrust (allocation.py)", "m/s", min=1e-4,
-                             max=1.0)
+                             "forward and reverse thrust (allocation.py); holding station, and "
+                             "scaled with the bandwidths above the crossover speed (the same "
+                             "fraction of the speed)", "m/s", min=1e-4, max=1.0)
     flight_band: float = _f(0.2, "the hover-to-flight blend spans the crossover flow speed "
                             "u* +- this fraction of it", "1", min=0.01, max=0.99)
     speed_floor: float = _f(0.1, "flow speed assumed at least when sizing crab and fin angles; "
