@@ -110,7 +110,9 @@ class RoundedPath:
                 chi = a if chi is None else (chi if a is None else chi + _wrap(a - chi))
                 self._track.append((chi, (sense, turn, arc)))
                 chi = self._arc_angle(chi, sense, turn, arc, 1.0)
-        self._track = [(0.0 if c is None else c, arc) for c, arc in self._track]
+        # (a path that starts straight down: the first direction it has, no turn before it)
+        first = next((c for c, _ in self._track if c is not None), 0.0)
+        self._track = [(first if c is None else c, arc) for c, arc in self._track]
 
     @staticmethod
     def _arc_angle(chi0, sense, turn, arc, f):
@@ -121,15 +123,19 @@ class RoundedPath:
         phi = f * turn
         cp, sp = math.cos(phi), math.sin(phi)
         dn, de = -rn * sp + tn * cp, -re * sp + te * cp
-        if math.hypot(dn, de) <= 1e-12 * (abs(rn) + abs(re) + abs(tn) + abs(te)):
+        scale = 1e-12 * (abs(rn) + abs(re) + abs(tn) + abs(te))
+        if math.hypot(dn, de) <= scale:
             return chi0
-        d = _wrap(math.atan2(de, dn) - chi0)
+        # measured from the arc's own start direction (chi0 is it unwrapped, with its rounding:
+        # at the arc's start d must come out 0, not -1e-15 and a turn)
+        a0 = math.atan2(te, tn) if math.hypot(tn, te) > scale else chi0
+        d = _wrap(math.atan2(de, dn) - a0)
         # the horizontal direction turns one way along the arc, by at most pi
         if sense > 0 and d < 0:
             d += 2 * math.pi
         elif sense < 0 and d > 0:
             d -= 2 * math.pi
-        return chi0 + d
+        return chi0 + _wrap(a0 - chi0) + d
 
     def _progress(self, t: float) -> tuple:
         """Arc length, speed and tangential acceleration along the path at time t."""

@@ -432,6 +432,9 @@ def test_track_rate_keeps_the_sense_of_a_u_turn_and_ignores_a_vertical_leg():
     ref = RoundedPath(Path([[0.0, 0.0, 0.0], [0.0, 10.0, 0.0], [0.0, 10.0, 10.0]], 1.0), 3.97)
     assert all(ref.track_rate(t, 0.6) == 0.0 for t in np.arange(0.0, 25.0, 0.05))
     assert ref.track_angle(15.0) == pytest.approx(math.pi / 2)
+    # straight down first, then south: no direction before the first horizontal one, no turn
+    ref = RoundedPath(Path([[0.0, 0.0, 10.0], [0.0, 0.0, 16.0], [-40.0, 0.0, 16.0]], 1.0), 3.97)
+    assert all(ref.track_rate(t, 0.6) == 0.0 for t in np.arange(0.0, 50.0, 0.05))
 
 
 def test_bandwidths_scale_with_speed_above_the_crossover_speed():

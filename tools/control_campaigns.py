@@ -83,7 +83,10 @@ def collect(out_dir: Path, rows) -> tuple[list, list]:
             per = s["per_scenario"][sc]
             # the campaign's own seeds only (another campaign's in the same directory would mix)
             runs = [out_dir / slug(name) / sc / f"seed_{k}" / "metrics.json" for k in s["seeds"]]
-            ms = [json.loads(r.read_text()) for r in runs if r.exists()]
+            # (and its completed runs, as the summary's statistics: a diverged run is counted
+            # apart, in the campaign's failures)
+            ms = [m for m in (json.loads(r.read_text()) for r in runs if r.exists())
+                  if not m.get("diverged")]
             path = ms and ms[0].get("rms_cross_track_error_m") is not None
             if path:                       # a path: judged by the cross-track error (issue 9)
                 rms = [m["rms_cross_track_error_m"] for m in ms]

@@ -65,7 +65,9 @@ def run(args) -> int:
 def _error(m: dict, sc: dict) -> str:
     """The run's error in words: a path's cross-track error, or the rms after settling, or, for
     a run that never settled, over the run and its second half."""
-    if m.get("rms_cross_track_error_m") is not None:
+    if len(sc["reference"]["points"]) > 1 and sc["reference"]["speed"] > 0:
+        if m.get("rms_cross_track_error_m") is None:
+            return "cross-track error not kept (see metrics.json)"
         return (f"cross-track error {_fmt(m['rms_cross_track_error_m'])} m rms while the reference "
                 f"moves (max {_fmt(m['max_cross_track_error_m'])} m)")
     if m["settled"]:

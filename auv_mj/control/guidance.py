@@ -143,9 +143,10 @@ class Guidance:
         moment wins), its nose led into the path's turn by the turn's sideslip, pitch along its
         path angle plus the angle of attack whose lift carries the steady vertical force F_ff;
         the axial force as wanted. psi_base: the aim, psi_ref: aim plus lead. The turn's
-        curvature through the water is the path's turn rate over the speed through the water
-        (in a uniform current the hull turns as in still water), within the tightest the planner
-        allows (a shrunk arc turns faster than the hull can: the rate too is held to
+        curvature through the water is taken as the path's turn rate over the speed through the
+        water (the equilibrium is the hull's through the water; the path's rate over ground
+        stands for the rate of the velocity through the water, a first-order approximation in
+        the current), within the tightest the planner allows (a shrunk arc turns faster than the hull can: the rate too is held to
         turn_rate)."""
         c = self.c
         if self.psi_base is None:
