@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from .frames import wrap_scalar
+
 
 class Path:
     def __init__(self, points, speed: float = 0.0):
@@ -97,7 +99,7 @@ class RoundedPath:
                 d = data[1] - data[0]
                 if math.hypot(d[0], d[1]) > 1e-9 * L:
                     a = math.atan2(d[1], d[0])
-                    chi = a if chi is None else chi + _wrap(a - chi)
+                    chi = a if chi is None else chi + wrap_scalar(a - chi)
                 self._track.append((chi, None))
             else:
                 _, r0, t0, turn = data
@@ -107,7 +109,7 @@ class RoundedPath:
                 cross = arc[0] * arc[3] - arc[1] * arc[2]
                 sense = math.copysign(1.0, cross) if abs(cross) > 1e-9 * L * L else 0.0
                 a = math.atan2(arc[3], arc[2]) if math.hypot(arc[2], arc[3]) > 1e-9 * L else chi
-                chi = a if chi is None else (chi if a is None else chi + _wrap(a - chi))
+                chi = a if chi is None else (chi if a is None else chi + wrap_scalar(a - chi))
                 self._track.append((chi, (sense, turn, arc)))
                 chi = self._arc_angle(chi, sense, turn, arc, 1.0)
         # (a path that starts straight down: the first direction it has, no turn before it)
@@ -129,13 +131,13 @@ class RoundedPath:
         # measured from the arc's own start direction (chi0 is it unwrapped, with its rounding:
         # at the arc's start d must come out 0, not -1e-15 and a turn)
         a0 = math.atan2(te, tn) if math.hypot(tn, te) > scale else chi0
-        d = _wrap(math.atan2(de, dn) - a0)
+        d = wrap_scalar(math.atan2(de, dn) - a0)
         # the horizontal direction turns one way along the arc, by at most pi
         if sense > 0 and d < 0:
             d += 2 * math.pi
         elif sense < 0 and d > 0:
             d -= 2 * math.pi
-        return chi0 + _wrap(a0 - chi0) + d
+        return chi0 + wrap_scalar(a0 - chi0) + d
 
     def _progress(self, t: float) -> tuple:
         """Arc length, speed and tangential acceleration along the path at time t."""
@@ -195,8 +197,3 @@ class RoundedPath:
         if self.speed <= 0:
             return 0.0
         return self._t_brake + (self.speed / self.decel if self._s_brake > 0 else 0.0)
-
-
-def _wrap(a: float) -> float:
-    """a wrapped to [-pi, pi)."""
-    return (a + math.pi) % (2 * math.pi) - math.pi

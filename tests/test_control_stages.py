@@ -186,12 +186,17 @@ def test_yaw_loop_feeds_the_steady_turns_moments_forward():
     assert att.step(0.3, 0.0, 0.3, 0.0, 0.0, -r, u, r_ref=-r, beta_ref=-beta)[0] == pytest.approx(-N)
 
 
-def test_turn_sideslip_is_the_steady_turn_the_rudders_hold():
-    # the sway-yaw equilibrium written out from the table, unknowns (beta, delta) at kappa:
-    # [[Y_uv, Y_uudr], [N_uv, N_uudr]] [beta, delta] = -[Y_ur - m, N_ur] kappa
+def steady_turn(kappa):
+    """(beta, delta) of the steady turn of curvature kappa the rudders hold: the sway-yaw
+    equilibrium written out from the table,
+    [[Y_uv, Y_uudr], [N_uv, N_uudr]] [beta, delta] = -[Y_ur - m, N_ur] kappa."""
     A = np.array([[P["Y_uv"], P["Y_uudr"]], [P["N_uv"], P["N_uudr"]]])
+    return np.linalg.solve(A, -np.array([P["Y_ur"] - P["m"], P["N_ur"]]) * kappa)
+
+
+def test_turn_sideslip_is_the_steady_turn_the_rudders_hold():
     for kappa in (0.05, 0.25):
-        beta, delta = np.linalg.solve(A, -np.array([P["Y_ur"] - P["m"], P["N_ur"]]) * kappa)
+        beta, delta = steady_turn(kappa)
         assert MODEL.turn_sideslip(kappa) == pytest.approx(beta, rel=1e-12)
         # a turn to starboard: the nose inside the velocity (v < 0), the lift toward the centre
         assert beta < 0 and P["Y_uv"] * beta > 0
@@ -207,8 +212,7 @@ def test_in_transit_the_hull_is_led_into_the_path_turn_and_told_its_rate():
     assert g.transit and g.psi_ref == 0.0 and g.r_ref == 0.0            # a straight leg
     r_path = 0.2                                                        # 5 m radius to starboard
     g.step(F, 0.0, 0.0, v_ref, c_hat, 1.0, DT, v_want=v_ref, F_ff=F, r_path=r_path)
-    A = np.array([[P["Y_uv"], P["Y_uudr"]], [P["N_uv"], P["N_uudr"]]])
-    beta = np.linalg.solve(A, -np.array([P["Y_ur"] - P["m"], P["N_ur"]]) * r_path / 1.0)[0]
+    beta = steady_turn(r_path / 1.0)[0]                                 # through the water at 1 m/s
     assert g.psi_ref - g.psi_base == pytest.approx(-beta, rel=1e-9) and g.psi_ref > 0
     assert g.r_ref == r_path
     assert g.beta_ref == pytest.approx(beta, rel=1e-9)

@@ -102,6 +102,8 @@ class Autopilot:
         # the braking the law may ask for (guidance.py)
         if isinstance(reference, Path) and len(reference.points) > 1 and reference.speed > 0:
             self.reference = RoundedPath(reference, 1.0 / model.turn_curvature(), g.accel_max)
+        # the path's turn rate (guidance, attitude); a set-point has none
+        self._track_rate = getattr(self.reference, "track_rate", None)
         wo, _, wd = g.observer_poles
         wz, _, wdz = g.depth_observer_poles
         self.observer = ExtendedObserver(-wo, -wd, (-wz, -wdz))
@@ -229,7 +231,7 @@ class Autopilot:
         # 3.-5. guidance, attitude, allocation
         # the path's turn rate, averaged over the attitude loop's time constant either side (a
         # step of rate at an arc's end, which the hull cannot follow, becomes a ramp)
-        track_rate = getattr(self.reference, "track_rate", None)
+        track_rate = self._track_rate
         r_path = 0.0 if track_rate is None else track_rate(t, 1.0 / (lam * g.attitude_omega))
         X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path)
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,

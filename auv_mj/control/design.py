@@ -25,9 +25,9 @@ Acceleration limit per axis: what the tail makes across the hull at full thrust,
 T_max sin(tilt_max) / (m - Y_vdot).
 Tilt-cone alternation (allocation.py): swing time 2 tilt_max / slew_rate, impulse per side
 m_x dither_speed, axial allowance their ratio, both scaled with the bandwidths (the surge
-jitter accepted is then the same fraction of the speed above u*). Crab limit: the yaw moment the rudders and the
-tail (drag-balancing thrust plus that allowance, tilted to the rim) hold against the Munk moment
-at the flow speed, at most crab_max (NominalModel.crab_limit).
+jitter accepted is then the same fraction of the speed above u*). Crab limit: the yaw moment
+the rudders and the tail (drag-balancing thrust plus that allowance, tilted to the rim) hold
+against the Munk moment at the flow speed, at most crab_max (NominalModel.crab_limit).
 """
 
 from __future__ import annotations

@@ -146,8 +146,8 @@ class Guidance:
         curvature through the water is taken as the path's turn rate over the speed through the
         water (the equilibrium is the hull's through the water; the path's rate over ground
         stands for the rate of the velocity through the water, a first-order approximation in
-        the current), within the tightest the planner allows (a shrunk arc turns faster than the hull can: the rate too is held to
-        turn_rate)."""
+        the current), within the tightest the planner allows (a shrunk arc turns faster than
+        the hull can: the rate too is held to turn_rate)."""
         c = self.c
         if self.psi_base is None:
             self.psi_base = self.psi_ref = psi
@@ -155,14 +155,14 @@ class Guidance:
         wn, we, wd = (v_want[i] - c_hat[i] for i in range(3))
         Uw = math.hypot(wn, we)
         U = max(u_r, Uw)
-        step = self.turn_rate(U) * dt
+        r_max = self.turn_rate(U)
+        step = r_max * dt
         target = math.atan2(we, wn)
         self.psi_base = wrap_scalar(self.psi_base + max(-step, min(step, wrap_scalar(target - self.psi_base))))
         k_max = self._kappa
         kappa = max(-k_max, min(k_max, r_path / max(Uw, c.speed_floor)))
         self.beta_ref = self.m.turn_sideslip(kappa)
         self.psi_ref = wrap_scalar(self.psi_base - self.beta_ref)
-        r_max = self.turn_rate(U)
         self.r_ref = max(-r_max, min(r_max, r_path))
         return self._pitch_and_heave(F_ned, F_ff, psi, theta, u_r, U,
                                      math.atan2(-wd, max(Uw, c.speed_floor)))
