@@ -57,11 +57,11 @@ def test_waypoints_are_followed_with_way_on(seed):
     r = _run("waypoints", seed)
     m = r.metrics
     assert m["diverged"] is None
-    # regression bound: campaign 0.28-0.37 m (seeds 1-8, mean 0.313), held out 11-18
-    # 0.30-0.36 m; this seed 0.308, seed 12 0.304 m. Before the path's turn went to the attitude
-    # loop (docs/control.md history 16) 0.37 / 0.38 m, which this bound rejects. The rounded
-    # corners alone are 0.15 m
-    assert m["rms_cross_track_error_m"] < 0.35, m
+    # the 0.3 m: campaign 0.24-0.29 m (seeds 1-8, mean 0.255), held out 11-18
+    # 0.24-0.31 m (0.262). Before the flow estimate took the hull's own turn out of d^ and read
+    # it with the observer's lag (docs/control.md history 19) this seed gave 0.308 and seed 12
+    # 0.304 m, which this bound rejects. The rounded corners alone are 0.15 m
+    assert m["rms_cross_track_error_m"] < 0.3, m
     assert np.abs(r.column("theta")).max() < 0.8                    # no porpoising (0.72)
     # the reference was followed round: the vehicle ends near the last leg
     assert np.linalg.norm(r.log[-1, 1:3] - np.array([0.0, 40.0])) < 30.0
@@ -72,7 +72,7 @@ def test_depth_change_in_transit_follows_the_glide_path(seed):
     r = _run("depth_change_transit", seed)
     m = r.metrics
     assert m["diverged"] is None
-    # the 0.3 m (seeds 1-8: 0.14-0.20 m, held out 11-18: 0.17 m mean); a vehicle that
+    # the 0.3 m (seeds 1-8: 0.11-0.15 m, held out 11-18: 0.13 m mean); a vehicle that
     # coasts on at 5 m ends 10 m off the path
     assert m["rms_cross_track_error_m"] < 0.3, m
     z = r.column("z")

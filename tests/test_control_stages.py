@@ -455,10 +455,12 @@ def test_bandwidths_scale_with_speed_above_the_crossover_speed():
     assert (obs.p[0], obs.v[0], obs.d[0]) == pytest.approx(L, rel=1e-12)
 
 
-def _held_hull_in_a_current(r, c=(0.2, 0.0, 0.0), T=120.0, dt=0.05, wd=0.2):
-    """A hull held in place and turning at r (rad/s) in a steady current c: d^ as the observer
-    gives it (the first-order lag at wd of the true hydrodynamic acceleration, the nominal drag
-    and lift written out here); the largest error of the flow estimate after 60 s."""
+def _held_hull_in_a_current(r, lag_poles, scale=1.0, c=(0.2, 0.0, 0.0), T=120.0, dt=0.05,
+                            wo=0.4, wd=0.2):
+    """A hull held in place by its thrust and turning at r (rad/s) in a steady current c, its
+    d^ from the paper's observer itself (poles -wo, -wo, -wd times `scale`) on exact fixes; the
+    true force the nominal drag and lift written out here. The largest error of the flow
+    estimate (lags at `lag_poles`) after 60 s, and its last flow speed."""
     from auv_mj.control.estimation import FlowEstimate
     from auv_mj.frames import body_to_ned, rot, rot_t
     m = MODEL
@@ -466,25 +468,105 @@ def _held_hull_in_a_current(r, c=(0.2, 0.0, 0.0), T=120.0, dt=0.05, wd=0.2):
     def force(u, v, w):
         return (m.X_uu * u * abs(u), m.Y_uv * abs(u) * v + m.Y_vv * v * abs(v),
                 m.Z_uw * abs(u) * w + m.Z_ww * w * abs(w))
-    fe, k = FlowEstimate(m, wd), dt * wd / (1 + dt * wd)
-    d, psi, worst = [0.0, 0.0, 0.0], math.pi, 0.0
+    obs = ExtendedObserver(wo, wd)
+    obs.scale = scale
+    obs.reset((0.0, 0.0, 0.0))
+    fe = FlowEstimate(m, wd, lag_poles)
+    psi, worst, a = math.pi, 0.0, None
     for n in range(int(T / dt)):
+        t = n * dt
         R = body_to_ned(0.0, 0.0, psi)
         F = force(*rot_t(R, [-x for x in c]))
-        d = [a + k * (b - a) for a, b in zip(d, rot(R, [f / mi for f, mi in zip(F, m.m_axis)]))]
-        cur, u_r = fe.update(0.0, 0.0, psi, R, (0.0, 0.0, 0.0), d, dt)
-        if n * dt > 60.0:
+        if a is not None:
+            obs.predict(a, dt)
+            for i in range(3):
+                obs.correct(i, 0.0, t)
+        a = rot(R, [-f / mi for f, mi in zip(F, m.m_axis)])     # what holds the hull in place
+        cur, u_r = fe.update(0.0, 0.0, psi, R, obs.v, obs.d, dt, scale=scale)
+        if t > 60.0:
             worst = max(worst, math.dist(cur, c))
         psi = wrap_scalar(psi + r * dt)
     return worst, u_r
 
 
 def test_flow_estimate_reads_the_current_from_the_disturbance_also_while_the_hull_turns():
-    err, u_r = _held_hull_in_a_current(0.0)
+    poles = (0.4, 0.4, 0.2)
+    err, u_r = _held_hull_in_a_current(0.0, poles)
     assert err < 1e-4 and u_r == pytest.approx(0.2, abs=1e-4)       # facing into it
-    # turning slowly (the base heading drifting at 0.01 rad/s), within a quarter of the current
-    # (d^ read with the present attitude instead of the lagged one: 0.32 m/s off)
-    assert _held_hull_in_a_current(0.01)[0] < 0.05
+    # turning slowly (the base heading drifting at 0.01 rad/s): d^ read with the attitude
+    # through the observer's three poles, within a quarter of the current (through its
+    # disturbance pole alone, as if d^ lagged by 1 / wd only: 0.33 m/s off; with the present
+    # attitude more)
+    assert _held_hull_in_a_current(0.01, poles)[0] < 0.05
+    assert _held_hull_in_a_current(0.01, (0.2,))[0] > 0.2
+    # in transit the observer runs faster (the bandwidth schedule): its lag is the scaled one
+    assert _held_hull_in_a_current(0.03, poles, 2.76)[0] < 0.05
+    assert _held_hull_in_a_current(0.03, poles, 1.0)[0] > 0.1
+
+
+def test_rotation_force_is_what_the_plant_adds_to_the_observed_force_in_a_turn():
+    """A hull in a steady turn through the water (nu_r constant, so the added mass's inertia
+    does nothing) at 1 m/s in a current: the force the observer's d^ describes, M_axis a - the
+    thrust = F_hydro + m_A a with a = omega x nu_r the hull's acceleration, from the plant's own
+    effects (added-mass Kirchhoff term, lift, damping). Less the nominal model's rotation
+    force, what is left is the drag and lift of the flow alone that flow_from_force inverts."""
+    from auv_mj.hydro.added_mass import AddedMass
+    from auv_mj.hydro.base import FlowState
+    from auv_mj.hydro.damping import Damping
+    from auv_mj.hydro.lift import Lift
+    m = MODEL
+    madd = [mi - m.m for mi in m.m_axis]
+    for ur, vr, wr, q, r in ((1.0, -0.1, 0.0, 0.0, 0.25), (0.7, -0.3, 0.0, 0.0, 0.3),
+                             (1.0, 0.0, 0.05, -0.1, 0.0), (0.2, 0.05, 0.0, 0.0, -0.05)):
+        s = FlowState()
+        s.ur, s.vr, s.wr, s.q, s.r = ur, vr, wr, q, r
+        s.u, s.v, s.w = ur + 0.1, vr - 0.15, wr          # the ground velocity does not enter
+        F = np.zeros(6)
+        for eff in (AddedMass(P), Lift(P), Damping(P)):
+            eff.add_wrench(s, F)
+        a = np.cross([0.0, q, r], [ur, vr, wr])
+        seen = F[:3] + np.array(madd) * a
+        flow = np.array([m.X_uu * ur * abs(ur), m.Y_uv * abs(ur) * vr + m.Y_vv * vr * abs(vr),
+                         m.Z_uw * abs(ur) * wr + m.Z_ww * wr * abs(wr)])
+        rest = seen - np.array(m.rotation_force(ur, vr, wr, q, r)) - flow
+        # what the nominal model leaves out: Y_rr r|r|, Z_qq q|q|, the sway-yaw added mass's
+        # Y_rdot r^2 in X (0.12 N at 0.25 rad/s)
+        assert np.abs(rest).max() < 0.2, (ur, vr, q, r, rest)
+        if abs(r) >= 0.25:                               # without it: 10 N of phantom sideslip
+            assert np.abs(seen - flow).max() > 5.0
+
+
+def test_flow_estimate_takes_the_fins_force_out_before_reading_the_flow():
+    """In transit with the rudder and the stern plane over: their force is the actuators', not
+    the flow's. The true force from the plant's own effects; d^ exact (straight and steady)."""
+    from auv_mj.control.estimation import FlowEstimate
+    from auv_mj.frames import body_to_ned, rot, rot_t
+    from auv_mj.hydro.added_mass import AddedMass
+    from auv_mj.hydro.base import FlowState
+    from auv_mj.hydro.damping import Damping
+    from auv_mj.hydro.lift import Lift
+    m, dt, psi = MODEL, 0.05, 0.3
+    R = body_to_ned(0.0, 0.0, psi)
+    c = tuple(rot(R, (0.0, 0.2, 0.0)))                # across the hull (in transit the axial
+    nu_r = (1.0, -0.05, 0.02)                         # part of c^ is the hull's own)
+    v = [a + b for a, b in zip(rot(R, nu_r), c)]
+    s = FlowState()
+    s.ur, s.vr, s.wr = nu_r
+    s.delta_r, s.delta_s = 0.2, -0.15
+    s.R = np.array(R).reshape(3, 3)
+    F = np.zeros(6)
+    for eff in (AddedMass(P), Lift(P), Damping(P)):
+        eff.add_wrench(s, F)
+    d = rot(R, [f / mi for f, mi in zip(F[:3], m.m_axis)])
+    err = {}
+    for fins in ((0.0, 0.0), (0.2, -0.15)):
+        fe = FlowEstimate(m, 0.2, (0.4, 0.4, 0.2))
+        for _ in range(int(60 / dt)):
+            cur, _ = fe.update(0.0, 0.0, psi, R, v, d, dt, True, fins=fins)
+        e = rot_t(R, [a - b for a, b in zip(cur, c)])
+        err[fins] = math.hypot(e[1], e[2])           # across the hull (in transit, all it reads)
+    # the rudder's 1.9 N read as sideslip: 0.05 m/s of phantom current
+    assert err[(0.2, -0.15)] < 0.005 < 0.03 < err[(0.0, 0.0)], err
 
 
 def test_observer_is_matched_to_the_fix_noise_density():

@@ -107,7 +107,7 @@ class Autopilot:
         wo, _, wd = g.observer_poles
         wz, _, wdz = g.depth_observer_poles
         self.observer = ExtendedObserver(-wo, -wd, (-wz, -wdz))
-        self.flow_estimate = FlowEstimate(model, -wd)
+        self.flow_estimate = FlowEstimate(model, -wd, (-wo, -wo, -wd))
         self.guidance = Guidance(model, c.design, g)
         self.attitude = AttitudeControl(model, c.design, g)
         self.alloc = TailAllocation(model, g, c.design.speed_floor)
@@ -128,6 +128,7 @@ class Autopilot:
         self.a_applied = [0.0, 0.0, 0.0]  # acceleration applied over the last period (NED)
         self.pid_integral = [0.0, 0.0, 0.0]
         self.u_r = 0.0                    # estimated flow speed along the hull (read-out)
+        self._fins = (0.0, 0.0)           # the last mean rudder and stern plane commanded, rad
         self.scale = 1.0                  # the bandwidth schedule's factor (read-out; design.py)
         self._stamps = {}
         self._t = None
@@ -183,7 +184,9 @@ class Autopilot:
         # the current and the flow along the hull, from d^ through the nominal model
         # (in transit, across the hull only: estimation.FlowEstimate)
         c_hat, u_r = self.flow_estimate.update(phi, theta, psi, R, v_hat, obs.d, dt,
-                                               self.guidance.moving(v_ref))
+                                               self.guidance.moving(v_ref),
+                                               float(rate[1]), float(rate[2]), obs.scale,
+                                               self._fins)
         self.u_r = u_r
         # every bandwidth follows the authority the flow gives (design.py, bandwidth_scale), at
         # the reference's speed (in transit the flow speed to within the current; the estimate
@@ -238,6 +241,7 @@ class Autopilot:
                                   float(rate[1]), float(rate[2]), u_r, self.guidance.alpha_ref,
                                   self.guidance.r_ref, self.guidance.beta_ref)
         cmd = self.alloc.allocate(X, Z, N, M, u_r, self.guidance.w, dt)
+        self._fins = (cmd.fins[0], cmd.fins[2])
         if not thruster_on:
             cmd.thrust = 0.0
         # what the thruster will apply over this period, as an NED acceleration (eq. 12's u)

@@ -102,43 +102,68 @@ class FlowEstimate:
 
     The hydrodynamic force is M d^ (M the nominal inertia per body axis); inverting the nominal
     drag and lift (NominalModel.flow_from_force) gives the velocity through the water v_r, and
-    c^ = v^ - R v_r, low-passed at omega_d. d^ follows the force through its own first-order pole
-    omega_d, so it describes the hull of ~1/omega_d ago: it is rotated with the attitude lagged
-    by that pole and compared with the velocity lagged alike (with the present ones a turning
-    hull reads its own turn as a current). The current belongs to the water: omega_d is the
-    unscheduled disturbance pole. Before the first update the current is unknown, and the lags
-    start at the first readings."""
+    c^ = v^ - R v_r, low-passed at omega_d. d^ is the true disturbance through the observer's
+    error dynamics, d^ / d = w_o^2 w_d / ((s + w_o)^2 (s + w_d)), so it describes the hull of
+    ~(2 / w_o + 1 / w_d) ago: it is read with the attitude and the velocity passed through the
+    same three poles (with the present ones a turning hull reads its own turn as a current), and
+    the cross forces that are not the flow's, the hull's own rotation (NominalModel.rotation_force)
+    and the fins, are taken out of it through them too (exactly: they enter linearly). The poles are the observer's, scaled with it
+    (`scale`); the current belongs to the water: its low pass is the unscheduled omega_d.
+    Before the first update the current is unknown, and the lags start at the first readings."""
 
-    def __init__(self, model, omega_d: float):
+    def __init__(self, model, omega_d: float, lag_poles: tuple | None = None):
+        """`lag_poles`: the observer's poles as rates (1/s, positive; default (omega_d,))."""
         if not omega_d > 0:
             raise ValueError("the disturbance bandwidth omega_d must be positive")
         self.model = model
         self.omega_d = omega_d
+        self.lag_poles = tuple(lag_poles) if lag_poles is not None else (omega_d,)
+        if not all(w > 0 for w in self.lag_poles):
+            raise ValueError("the observer's poles must be positive rates")
         self.current = (0.0, 0.0, 0.0)
-        self._lag = None                  # [psi, theta, v (NED)] lagged by omega_d
+        self._lag = None                  # per pole: [psi, theta, v (NED), rotation accel (NED)]
 
     def update(self, phi: float, theta: float, psi: float, R, v, d, dt: float,
-               across_only: bool = False) -> tuple:
+               across_only: bool = False, q: float = 0.0, r: float = 0.0,
+               scale: float = 1.0, fins: tuple = (0.0, 0.0)) -> tuple:
         """One control period dt (s) with the attitude (rad; R its body-to-NED rotation as a
-        9-tuple), the observer's velocity v and disturbance d (NED). Returns (c^, u_r): the
-        current (m/s, NED) and the flow speed along the hull in the present attitude (m/s).
+        9-tuple), the observer's velocity v and disturbance d (NED), the pitch and yaw rates q, r
+        (rad/s), the observer's bandwidth factor `scale` and the mean rudder and stern plane
+        last commanded, `fins` (rad): the forces of those last two are taken out of d^ first.
+        Returns (c^, u_r): the current (m/s, NED) and the flow speed along the hull in the
+        present attitude (m/s).
         `across_only`: correct c^ across the hull only (in transit: the axial residual there is
         the hull's manoeuvring forces the drag inversion leaves out, not current)."""
         m = self.model
         k = dt * self.omega_d / (1.0 + dt * self.omega_d)
+        ma, f = m.m_axis, self.current
+        # the rates' and the fins' force across the hull at the present flow, as d^ holds it:
+        # through the observer's poles. (Not the axial (m_y - m_x) v r: its v is c^'s own, and along the
+        # hull a tenth of a newton is a quarter of a m/s; fed back, it made a loop.)
+        vr = rot_t(R, [v[0] - f[0], v[1] - f[1], v[2] - f[2]])
+        fr = m.rotation_force(vr[0], vr[1], vr[2], q, r)
+        uu = vr[0] * vr[0]
+        fy = fr[1] + m.Y_uudr * uu * fins[0]
+        fz = fr[2] + m.Z_uuds * uu * fins[1]
+        x = [psi, theta, list(v), rot(R, [0.0, fy / ma[1], fz / ma[2]])]
         first = self._lag is None
         if first:
-            lg = self._lag = [psi, theta, list(v)]
+            self._lag = [[x[0], x[1], list(x[2]), list(x[3])] for _ in self.lag_poles]
         else:
-            lg = self._lag
-            lg[0] = wrap_scalar(lg[0] + k * wrap_scalar(psi - lg[0]))
-            lg[1] += k * (theta - lg[1])
-            a = lg[2]                     # (written out: per control period)
-            lg[2] = [a[0] + k * (v[0] - a[0]), a[1] + k * (v[1] - a[1]), a[2] + k * (v[2] - a[2])]
+            for w, lg in zip(self.lag_poles, self._lag):
+                kl = dt * scale * w / (1.0 + dt * scale * w)
+                lg[0] = wrap_scalar(lg[0] + kl * wrap_scalar(x[0] - lg[0]))
+                lg[1] += kl * (x[1] - lg[1])
+                for a, b in ((lg[2], x[2]), (lg[3], x[3])):   # (written out: per control period)
+                    a[0] += kl * (b[0] - a[0])
+                    a[1] += kl * (b[1] - a[1])
+                    a[2] += kl * (b[2] - a[2])
+                x = lg
+        lg = self._lag[-1]
         R_l = body_to_ned(phi, lg[1], lg[0])
-        d_b = rot_t(R_l, d)
-        ma, vl = m.m_axis, lg[2]
-        f = self.current
+        a = lg[3]
+        d_b = rot_t(R_l, [d[0] - a[0], d[1] - a[1], d[2] - a[2]])
+        vl = lg[2]
         # across the hull only: the axial flow is the hull's own through the current estimate
         u = rot_t(R_l, [vl[0] - f[0], vl[1] - f[1], vl[2] - f[2]])[0] if across_only else None
         vr_ned = rot(R_l, m.flow_from_force(ma[0] * d_b[0], ma[1] * d_b[1], ma[2] * d_b[2], u))

@@ -27,9 +27,11 @@ class NominalModel:
     N_uudr: float            # rudder yaw moment per u^2 rad (kg/rad)
     m: float                 # mass, kg
     Y_ur: float              # Y = Y_ur u r (kg: added mass and fin lift)
+    Z_uq: float              # Z = Z_uq u q (kg: added mass and fin lift)
     N_ur: float              # N = N_ur u r (kg m)
     Y_uudr: float            # rudder side force per u^2 rad (kg/(m rad))
     M_uuds: float            # stern-plane pitch moment per u^2 rad (kg/rad)
+    Z_uuds: float            # stern-plane heave force per u^2 rad (kg/(m rad))
     fin_max: float           # rad
     lever: float             # thrust point aft of the CB, -x_prop (m)
     righting: float          # hydrostatic pitch stiffness z_g m g (N m per sin theta)
@@ -49,7 +51,7 @@ class NominalModel:
             I_pitch=p["Iyy"] - p["M_qdot"], I_yaw=p["Izz"] - p["N_rdot"],
             X_uu=p["X_uu"], Y_vv=p["Y_vv"], Z_ww=p["Z_ww"], Y_uv=p["Y_uv"], Z_uw=p["Z_uw"],
             M_uw=p["M_uw"], N_uv=p["N_uv"], N_uudr=p["N_uudr"],
-            m=p["m"], Y_ur=p["Y_ur"], N_ur=p["N_ur"], Y_uudr=p["Y_uudr"], M_uuds=p["M_uuds"],
+            m=p["m"], Y_ur=p["Y_ur"], Z_uq=p["Z_uq"], N_ur=p["N_ur"], Y_uudr=p["Y_uudr"], M_uuds=p["M_uuds"], Z_uuds=p["Z_uuds"],
             fin_max=p["fin_max"], lever=-p["x_prop"], righting=p["zg"] * p["m"] * p["g"],
             net_buoyancy=p["B_minus_W"], thrust_min=p["thrust_min"], thrust_max=p["thrust_max"],
             thrust_tau=p["thrust_tau"], tilt_max=math.pi / 2 if az else p["tilt_max"],
@@ -121,6 +123,20 @@ class NominalModel:
         by = -(self.Y_ur - self.m) * kappa
         bn = -self.N_ur * kappa
         return (by * self.N_uudr - self.Y_uudr * bn) / det
+
+    def rotation_force(self, u: float, v: float, w: float, q: float, r: float) -> tuple:
+        """The part of the force the observer's d^ describes (its axis inertia times the hull's
+        acceleration, less the thrust) that the hull's pitch and yaw rates q, r (rad/s) make at
+        the velocity through the water (u, v, w) (m/s, body): N, body. With m_i = m_axis[i] - m
+        the added masses, (m_i) (omega x v_r) - omega x (m_i v_r) (the inertia acts on the
+        acceleration through the water, the Kirchhoff force on its momentum) plus the fins' part
+        of Y_ur, Z_uq: X = (m_y - m_x) v r - (m_z - m_x) w q, Y = (Y_ur + m_y) u r,
+        Z = (Z_uq - m_z) u q. In a turn at 1 m/s this is the largest lateral force on the hull
+        (40.7 u r N), which read as sideslip puts the current estimate off toward the turn's
+        centre."""
+        m0, m1, m2 = (mi - self.m for mi in self.m_axis)
+        return ((m1 - m0) * v * r - (m2 - m0) * w * q, (self.Y_ur + m1) * u * r,
+                (self.Z_uq - m2) * u * q)
 
     def flow_from_force(self, X: float, Y: float, Z: float, u: float | None = None) -> tuple:
         """Velocity through the water (u_r, v_r, w_r), body FRD, whose nominal hydrodynamic force
