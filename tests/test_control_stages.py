@@ -456,11 +456,12 @@ def test_bandwidths_scale_with_speed_above_the_crossover_speed():
 
 
 def _held_hull_in_a_current(r, lag_poles, scale=1.0, c=(0.2, 0.0, 0.0), T=120.0, dt=0.05,
-                            wo=0.4, wd=0.2):
+                            wo=0.4, wd=0.2, told=None):
     """A hull held in place by its thrust and turning at r (rad/s) in a steady current c, its
     d^ from the paper's observer itself (poles -wo, -wo, -wd times `scale`) on exact fixes; the
     true force the nominal drag and lift written out here. The largest error of the flow
-    estimate (lags at `lag_poles`) after 60 s, and its last flow speed."""
+    estimate (lags at `lag_poles`, scaled by `told`, default `scale`) after 60 s, and its last
+    flow speed."""
     from auv_mj.control.estimation import FlowEstimate
     from auv_mj.frames import body_to_ned, rot, rot_t
     m = MODEL
@@ -482,7 +483,8 @@ def _held_hull_in_a_current(r, lag_poles, scale=1.0, c=(0.2, 0.0, 0.0), T=120.0,
             for i in range(3):
                 obs.correct(i, 0.0, t)
         a = rot(R, [-f / mi for f, mi in zip(F, m.m_axis)])     # what holds the hull in place
-        cur, u_r = fe.update(0.0, 0.0, psi, R, obs.v, obs.d, dt, scale=scale)
+        cur, u_r = fe.update(0.0, 0.0, psi, R, obs.v, obs.d, dt,
+                             scale=scale if told is None else told)
         if t > 60.0:
             worst = max(worst, math.dist(cur, c))
         psi = wrap_scalar(psi + r * dt)
@@ -500,8 +502,9 @@ def test_flow_estimate_reads_the_current_from_the_disturbance_also_while_the_hul
     assert _held_hull_in_a_current(0.01, poles)[0] < 0.05
     assert _held_hull_in_a_current(0.01, (0.2,))[0] > 0.2
     # in transit the observer runs faster (the bandwidth schedule): its lag is the scaled one
+    # (read with the unscaled lag: 0.53 m/s off)
     assert _held_hull_in_a_current(0.03, poles, 2.76)[0] < 0.05
-    assert _held_hull_in_a_current(0.03, poles, 1.0)[0] > 0.1
+    assert _held_hull_in_a_current(0.03, poles, 2.76, told=1.0)[0] > 0.2
 
 
 def test_rotation_force_is_what_the_plant_adds_to_the_observed_force_in_a_turn():

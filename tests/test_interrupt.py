@@ -36,10 +36,17 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _default_sigint():
+    # a shell's background job inherits SIGINT ignored, and Python then keeps it so: the test
+    # run may be such a job, the command under test must get Ctrl-C as a terminal gives it
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args, cwd):
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     return subprocess.Popen([sys.executable, "-m", "auv_mj.cli", *args], cwd=cwd, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
 
 
 def _wait_for(cond, proc, what):

@@ -106,8 +106,9 @@ class FlowEstimate:
     error dynamics, d^ / d = w_o^2 w_d / ((s + w_o)^2 (s + w_d)), so it describes the hull of
     ~(2 / w_o + 1 / w_d) ago: it is read with the attitude and the velocity passed through the
     same three poles (with the present ones a turning hull reads its own turn as a current), and
-    the cross forces that are not the flow's, the hull's own rotation (NominalModel.rotation_force)
-    and the fins, are taken out of it through them too (exactly: they enter linearly). The poles are the observer's, scaled with it
+    the cross forces that are not the flow's, the hull's own rotation
+    (NominalModel.rotation_force) and the fins, are taken out of it through them too (exactly:
+    they enter linearly). The poles are the observer's horizontal ones, scaled with it
     (`scale`); the current belongs to the water: its low pass is the unscheduled omega_d.
     Before the first update the current is unknown, and the lags start at the first readings."""
 
@@ -121,7 +122,7 @@ class FlowEstimate:
         if not all(w > 0 for w in self.lag_poles):
             raise ValueError("the observer's poles must be positive rates")
         self.current = (0.0, 0.0, 0.0)
-        self._lag = None                  # per pole: [psi, theta, v (NED), rotation accel (NED)]
+        self._lag = None                  # per pole: [psi, theta, v, rotation + fins accel] (NED)
 
     def update(self, phi: float, theta: float, psi: float, R, v, d, dt: float,
                across_only: bool = False, q: float = 0.0, r: float = 0.0,
@@ -138,8 +139,8 @@ class FlowEstimate:
         k = dt * self.omega_d / (1.0 + dt * self.omega_d)
         ma, f = m.m_axis, self.current
         # the rates' and the fins' force across the hull at the present flow, as d^ holds it:
-        # through the observer's poles. (Not the axial (m_y - m_x) v r: its v is c^'s own, and along the
-        # hull a tenth of a newton is a quarter of a m/s; fed back, it made a loop.)
+        # through the observer's poles. (Not the axial (m_y - m_x) v r: its v is c^'s own, and
+        # along the hull a tenth of a newton is a quarter of a m/s; fed back, it made a loop.)
         vr = rot_t(R, [v[0] - f[0], v[1] - f[1], v[2] - f[2]])
         fr = m.rotation_force(vr[0], vr[1], vr[2], q, r)
         uu = vr[0] * vr[0]
