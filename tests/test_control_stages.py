@@ -455,6 +455,30 @@ def test_bandwidths_scale_with_speed_above_the_crossover_speed():
     assert (obs.p[0], obs.v[0], obs.d[0]) == pytest.approx(L, rel=1e-12)
 
 
+def _flow_force(u, v, w):
+    """The nominal drag and lift of the flow through the water (u, v, w) (N, body), written out
+    here (not through the model's own inversion)."""
+    m = MODEL
+    return (m.X_uu * u * abs(u), m.Y_uv * abs(u) * v + m.Y_vv * v * abs(v),
+            m.Z_uw * abs(u) * w + m.Z_ww * w * abs(w))
+
+
+def _plant_force(**state):
+    """The plant's own hydrodynamic force (N, body) at a flow state (hydro.base.FlowState names):
+    the added mass's Kirchhoff term, lift and damping, from their reference kernels."""
+    from auv_mj.hydro.added_mass import AddedMass
+    from auv_mj.hydro.base import FlowState
+    from auv_mj.hydro.damping import Damping
+    from auv_mj.hydro.lift import Lift
+    s = FlowState()
+    for k, x in state.items():
+        setattr(s, k, x)
+    F = np.zeros(6)
+    for eff in (AddedMass(P), Lift(P), Damping(P)):
+        eff.add_wrench(s, F)
+    return F[:3]
+
+
 def _held_hull_in_a_current(r, lag_poles, scale=1.0, c=(0.2, 0.0, 0.0), T=120.0, dt=0.05,
                             wo=0.4, wd=0.2, told=None):
     """A hull held in place by its thrust and turning at r (rad/s) in a steady current c, its
@@ -465,10 +489,6 @@ def _held_hull_in_a_current(r, lag_poles, scale=1.0, c=(0.2, 0.0, 0.0), T=120.0,
     from auv_mj.control.estimation import FlowEstimate
     from auv_mj.frames import body_to_ned, rot, rot_t
     m = MODEL
-
-    def force(u, v, w):
-        return (m.X_uu * u * abs(u), m.Y_uv * abs(u) * v + m.Y_vv * v * abs(v),
-                m.Z_uw * abs(u) * w + m.Z_ww * w * abs(w))
     obs = ExtendedObserver(wo, wd)
     obs.scale = scale
     obs.reset((0.0, 0.0, 0.0))
@@ -477,7 +497,7 @@ def _held_hull_in_a_current(r, lag_poles, scale=1.0, c=(0.2, 0.0, 0.0), T=120.0,
     for n in range(int(T / dt)):
         t = n * dt
         R = body_to_ned(0.0, 0.0, psi)
-        F = force(*rot_t(R, [-x for x in c]))
+        F = _flow_force(*rot_t(R, [-x for x in c]))
         if a is not None:
             obs.predict(a, dt)
             for i in range(3):
@@ -513,24 +533,15 @@ def test_rotation_force_is_what_the_plant_adds_to_the_observed_force_in_a_turn()
     thrust = F_hydro + m_A a with a = omega x nu_r the hull's acceleration, from the plant's own
     effects (added-mass Kirchhoff term, lift, damping). Less the nominal model's rotation
     force, what is left is the drag and lift of the flow alone that flow_from_force inverts."""
-    from auv_mj.hydro.added_mass import AddedMass
-    from auv_mj.hydro.base import FlowState
-    from auv_mj.hydro.damping import Damping
-    from auv_mj.hydro.lift import Lift
     m = MODEL
     madd = [mi - m.m for mi in m.m_axis]
     for ur, vr, wr, q, r in ((1.0, -0.1, 0.0, 0.0, 0.25), (0.7, -0.3, 0.0, 0.0, 0.3),
                              (1.0, 0.0, 0.05, -0.1, 0.0), (0.2, 0.05, 0.0, 0.0, -0.05)):
-        s = FlowState()
-        s.ur, s.vr, s.wr, s.q, s.r = ur, vr, wr, q, r
-        s.u, s.v, s.w = ur + 0.1, vr - 0.15, wr          # the ground velocity does not enter
-        F = np.zeros(6)
-        for eff in (AddedMass(P), Lift(P), Damping(P)):
-            eff.add_wrench(s, F)
+        # (the ground velocity u, v, w does not enter)
+        F = _plant_force(ur=ur, vr=vr, wr=wr, q=q, r=r, u=ur + 0.1, v=vr - 0.15, w=wr)
         a = np.cross([0.0, q, r], [ur, vr, wr])
-        seen = F[:3] + np.array(madd) * a
-        flow = np.array([m.X_uu * ur * abs(ur), m.Y_uv * abs(ur) * vr + m.Y_vv * vr * abs(vr),
-                         m.Z_uw * abs(ur) * wr + m.Z_ww * wr * abs(wr)])
+        seen = F + np.array(madd) * a
+        flow = np.array(_flow_force(ur, vr, wr))
         rest = seen - np.array(m.rotation_force(ur, vr, wr, q, r)) - flow
         # what the nominal model leaves out: Y_rr r|r|, Z_qq q|q|, the sway-yaw added mass's
         # Y_rdot r^2 in X (0.12 N at 0.25 rad/s)
@@ -544,23 +555,14 @@ def test_flow_estimate_takes_the_fins_force_out_before_reading_the_flow():
     the flow's. The true force from the plant's own effects; d^ exact (straight and steady)."""
     from auv_mj.control.estimation import FlowEstimate
     from auv_mj.frames import body_to_ned, rot, rot_t
-    from auv_mj.hydro.added_mass import AddedMass
-    from auv_mj.hydro.base import FlowState
-    from auv_mj.hydro.damping import Damping
-    from auv_mj.hydro.lift import Lift
     m, dt, psi = MODEL, 0.05, 0.3
     R = body_to_ned(0.0, 0.0, psi)
     c = tuple(rot(R, (0.0, 0.2, 0.0)))                # across the hull (in transit the axial
     nu_r = (1.0, -0.05, 0.02)                         # part of c^ is the hull's own)
     v = [a + b for a, b in zip(rot(R, nu_r), c)]
-    s = FlowState()
-    s.ur, s.vr, s.wr = nu_r
-    s.delta_r, s.delta_s = 0.2, -0.15
-    s.R = np.array(R).reshape(3, 3)
-    F = np.zeros(6)
-    for eff in (AddedMass(P), Lift(P), Damping(P)):
-        eff.add_wrench(s, F)
-    d = rot(R, [f / mi for f, mi in zip(F[:3], m.m_axis)])
+    F = _plant_force(ur=nu_r[0], vr=nu_r[1], wr=nu_r[2], delta_r=0.2, delta_s=-0.15,
+                     R=np.array(R).reshape(3, 3))
+    d = rot(R, [f / mi for f, mi in zip(F, m.m_axis)])
     err = {}
     for fins in ((0.0, 0.0), (0.2, -0.15)):
         fe = FlowEstimate(m, 0.2, (0.4, 0.4, 0.2))
