@@ -574,6 +574,46 @@ def test_flow_estimate_takes_the_fins_force_out_before_reading_the_flow():
     assert err[(0.2, -0.15)] < 0.005 < 0.03 < err[(0.0, 0.0)], err
 
 
+
+def test_flow_estimate_puts_back_the_lift_the_observer_was_told_as_thrust():
+    """In transit the autopilot tells the observer the angle-of-attack lift as if it were
+    thrust (its vertical actuator), so d^ lacks it: the flow estimate puts it back before
+    reading the flow. The true force from the plant's own effects; d^ exact (straight and
+    steady)."""
+    from auv_mj.control.estimation import FlowEstimate
+    from auv_mj.frames import body_to_ned, rot, rot_t
+    m, dt, psi, theta = MODEL, 0.05, 0.3, 0.05
+    R = body_to_ned(0.0, theta, psi)
+    c = tuple(rot(R, (0.0, 0.2, 0.0)))
+    nu_r = (1.0, -0.05, 0.05)
+    v = [a + b for a, b in zip(rot(R, nu_r), c)]
+    F = _plant_force(ur=nu_r[0], vr=nu_r[1], wr=nu_r[2], R=np.array(R).reshape(3, 3))
+    lift = m.Z_uw * abs(nu_r[0]) * nu_r[2]                  # what the observer was told, N
+    d = rot(R, [f / mi for f, mi in zip((F[0], F[1], F[2] - lift), m.m_axis)])
+    err = {}
+    for told in ((0.0, 0.0), (0.0, lift)):
+        fe = FlowEstimate(m, 0.2, (0.4, 0.4, 0.2))
+        for _ in range(int(60 / dt)):
+            cur, _ = fe.update(0.0, theta, psi, R, v, d, dt, True, told=told)
+        e = rot_t(R, [a - b for a, b in zip(cur, c)])
+        err[told] = math.hypot(e[1], e[2])
+    # without: the told lift (1.4 N at 0.05 rad) is missed, 0.04 m/s of phantom vertical flow
+    assert err[(0.0, lift)] < 0.005 < 0.03 < err[(0.0, 0.0)], err
+
+
+def test_flow_estimate_starts_the_forces_read_out_of_d_at_zero():
+    """d^ starts at 0 (the observer starts at rest): a hull turning at the first reading has
+    put none of its rotation's or its fins' force into it yet, so none is taken out. The first
+    estimate is then what d^ = 0 says: no force, no flow through the water."""
+    from auv_mj.control.estimation import FlowEstimate
+    from auv_mj.frames import body_to_ned
+    R = body_to_ned(0.0, 0.0, 0.3)
+    v = (0.9, 0.3, 0.0)
+    fe = FlowEstimate(MODEL, 0.2, (0.4, 0.4, 0.2))
+    cur, u_r = fe.update(0.0, 0.0, 0.3, R, v, (0.0, 0.0, 0.0), 0.05, q=0.0, r=0.3,
+                         fins=(0.2, 0.0))
+    assert cur == pytest.approx(v, abs=1e-12) and u_r == pytest.approx(0.0, abs=1e-12)
+
 def test_observer_is_matched_to_the_fix_noise_density():
     from auv_mj.control.design import DesignChoices, derive, fix_scale
     from auv_mj import runner, scenario

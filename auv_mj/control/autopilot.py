@@ -129,6 +129,7 @@ class Autopilot:
         self.pid_integral = [0.0, 0.0, 0.0]
         self.u_r = 0.0                    # estimated flow speed along the hull (read-out)
         self._fins = (0.0, 0.0)           # the last mean rudder and stern plane commanded, rad
+        self._told_lift = 0.0             # the lift told to the observer as thrust, N body z
         self.scale = 1.0                  # the bandwidth schedule's factor (read-out; design.py)
         self._stamps = {}
         self._t = None
@@ -186,7 +187,7 @@ class Autopilot:
         c_hat, u_r = self.flow_estimate.update(phi, theta, psi, R, v_hat, obs.d, dt,
                                                self.guidance.moving(v_ref),
                                                float(rate[1]), float(rate[2]), obs.scale,
-                                               self._fins)
+                                               self._fins, (0.0, self._told_lift))
         self.u_r = u_r
         # every bandwidth follows the authority the flow gives (design.py, bandwidth_scale), at
         # the reference's speed (in transit the flow speed to within the current; the estimate
@@ -253,8 +254,10 @@ class Autopilot:
         # -M d^ undid the lift it had asked for, a loop that rang)
         fb = list(self.alloc.mean_force(T_mean))
         w_f = self.guidance.w
+        self._told_lift = 0.0             # (the flow estimate puts it back into d^)
         if w_f > 0.0 and self.guidance.transit:
-            fb[2] -= w_f * abs(mdl.Z_uw) * u_r * u_r * math.sin(theta - self.guidance.gamma)
+            self._told_lift = -w_f * abs(mdl.Z_uw) * u_r * u_r * math.sin(theta - self.guidance.gamma)
+            fb[2] += self._told_lift
         F_thr = rot(R, fb)
         F_thr[2] -= mdl.net_buoyancy
         b = rot_t(R, F_thr)

@@ -110,7 +110,9 @@ class FlowEstimate:
     (NominalModel.rotation_force) and the fins, are taken out of it through them too (exactly:
     they enter linearly). The poles are the observer's horizontal ones, scaled with it
     (`scale`); the current belongs to the water: its low pass is the unscheduled omega_d.
-    Before the first update the current is unknown, and the lags start at the first readings."""
+    A hydrodynamic force the observer was told as thrust is not in d^: it is put back the same
+    way. Before the first update the current is unknown; the lags start at the first readings,
+    the forces read out of d^ at 0, as d^ does."""
 
     def __init__(self, model, omega_d: float, lag_poles: tuple | None = None):
         """`lag_poles`: the observer's poles as rates (1/s, positive; default (omega_d,))."""
@@ -126,11 +128,13 @@ class FlowEstimate:
 
     def update(self, phi: float, theta: float, psi: float, R, v, d, dt: float,
                across_only: bool = False, q: float = 0.0, r: float = 0.0,
-               scale: float = 1.0, fins: tuple = (0.0, 0.0)) -> tuple:
+               scale: float = 1.0, fins: tuple = (0.0, 0.0), told: tuple = (0.0, 0.0)) -> tuple:
         """One control period dt (s) with the attitude (rad; R its body-to-NED rotation as a
         9-tuple), the observer's velocity v and disturbance d (NED), the pitch and yaw rates q, r
         (rad/s), the observer's bandwidth factor `scale` and the mean rudder and stern plane
-        last commanded, `fins` (rad): the forces of those last two are taken out of d^ first.
+        last commanded, `fins` (rad): the forces of those last two are taken out of d^ first;
+        `told`: the hull's hydrodynamic force (Y, Z; N, body) the observer was told over the
+        last period as if it were thrust (the transit's angle-of-attack lift), put back.
         Returns (c^, u_r): the current (m/s, NED) and the flow speed along the hull in the
         present attitude (m/s).
         `across_only`: correct c^ across the hull only (in transit: the axial residual there is
@@ -144,12 +148,12 @@ class FlowEstimate:
         vr = rot_t(R, [v[0] - f[0], v[1] - f[1], v[2] - f[2]])
         fr = m.rotation_force(vr[0], vr[1], vr[2], q, r)
         uu = vr[0] * vr[0]
-        fy = fr[1] + m.Y_uudr * uu * fins[0]
-        fz = fr[2] + m.Z_uuds * uu * fins[1]
+        fy = fr[1] + m.Y_uudr * uu * fins[0] - told[0]
+        fz = fr[2] + m.Z_uuds * uu * fins[1] - told[1]
         x = [psi, theta, list(v), rot(R, [0.0, fy / ma[1], fz / ma[2]])]
         first = self._lag is None
-        if first:
-            self._lag = [[x[0], x[1], list(x[2]), list(x[3])] for _ in self.lag_poles]
+        if first:                         # (d^ starts at 0: so do the forces read out of it)
+            self._lag = [[x[0], x[1], list(x[2]), [0.0, 0.0, 0.0]] for _ in self.lag_poles]
         else:
             for w, lg in zip(self.lag_poles, self._lag):
                 kl = dt * scale * w / (1.0 + dt * scale * w)
