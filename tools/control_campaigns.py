@@ -60,6 +60,16 @@ def configs() -> list[tuple[str, list[str], list[str]]]:
     return rows
 
 
+def station_error(m: dict) -> float:
+    """A station-keeping run's error: the rms after settling, or over the second half of a run
+    that never settles (m)."""
+    return m["rms_position_error_m"] if m["settled"] else m["rms_position_error_second_half_m"]
+
+
+def settled_within(m: dict, t: float = 120.0) -> bool:
+    return bool(m["settled"]) and m["settling_time_s"] <= t
+
+
 def slug(name: str) -> str:
     name = name.replace("+", "plus").replace("-", "minus")
     return "".join(c if c.isalnum() else "_" for c in name).strip("_")
@@ -91,9 +101,9 @@ def collect(out_dir: Path, rows) -> tuple[list, list]:
             if path:                       # a path: judged by the cross-track error (issue 9)
                 rms = [m["rms_cross_track_error_m"] for m in ms]
             else:
-                rms = [m["rms_position_error_m"] if m["settled"] else m["rms_position_error_second_half_m"] for m in ms]
+                rms = [station_error(m) for m in ms]
             row = {"row": name, "scenario": sc, "overrides": over, "n": len(ms),
-                   "settled": sum(bool(m["settled"]) and m["settling_time_s"] <= 120.0 for m in ms),
+                   "settled": sum(settled_within(m) for m in ms),
                    "settled_any": sum(bool(m["settled"]) for m in ms),
                    "worst_rms": max(rms) if rms else None, "path": bool(path)}
             for k in keys:

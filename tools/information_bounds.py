@@ -25,8 +25,10 @@ import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
+# the campaign table's bearings, current overrides and error (tools/control_campaigns.py)
+from control_campaigns import BEARINGS, current, settled_within, station_error
+
 VARIANTS = ("estimate", "true_current", "true_state", "true_both")
-BEARINGS = {"ahead": 0.0, "abeam": 90.0, "quartering": 135.0, "astern": 180.0}
 _MODE = {"variant": "estimate", "phys": None}
 
 
@@ -67,8 +69,7 @@ def _overrides(row: str) -> list[str]:
     if row == "still":
         return ["current.mean=[0.0,0.0,0.0]"]
     U, bearing = row.split(":")
-    a = math.radians(BEARINGS[bearing])
-    return [f"current.mean=[{float(U) * math.cos(a):.4f},{float(U) * math.sin(a):.4f},0.0]"]
+    return [current(float(U), bearing)]
 
 
 def _one(task) -> dict:
@@ -80,10 +81,8 @@ def _one(task) -> dict:
         _MODE["installed"] = True
     _MODE["variant"] = variant
     m = runner.run(load("station_keeping", _overrides(row), seed=seed)).metrics
-    rms = m["rms_position_error_m"] if m["settled"] else m["rms_position_error_second_half_m"]
-    return {"variant": variant, "row": row, "seed": seed, "rms_m": rms,
-            "settled_120s": bool(m["settled"]) and m["settling_time_s"] <= 120.0,
-            "thrust_energy": m["thrust_energy"]}
+    return {"variant": variant, "row": row, "seed": seed, "rms_m": station_error(m),
+            "settled_120s": settled_within(m), "thrust_energy": m["thrust_energy"]}
 
 
 def _seeds(text: str) -> list[int]:
