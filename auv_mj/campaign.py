@@ -288,6 +288,7 @@ def _stop_pool(pool) -> None:
     Ctrl-C while this runs is ignored, so the workers never outlive the parent."""
     import signal
     procs = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)
     try:
         old = signal.signal(signal.SIGINT, signal.SIG_IGN)
     except ValueError:                   # not the main thread: nothing to shield
@@ -302,6 +303,11 @@ def _stop_pool(pool) -> None:
             if p.is_alive():
                 p.kill()
                 p.join(timeout=5)
+        # the executor's manager thread closes its wakeup pipe when it sees the workers gone;
+        # left running, it races the interpreter's exit hook that writes to that pipe
+        # (CPython 3.11: "OSError: Bad file descriptor" printed at exit)
+        if manager is not None:
+            manager.join(timeout=10)
     finally:
         if old is not None:
             signal.signal(signal.SIGINT, old)

@@ -5,6 +5,7 @@ timing is asserted (benchmarks/ measures speed)."""
 import json
 import math
 import os
+import time
 
 import numpy as np
 import pytest
@@ -152,6 +153,28 @@ def test_a_worker_process_that_dies_takes_only_its_own_run_down(tmp_path):
     (f,) = res.summary["failures"]
     assert f["seed"] == 2 and "BrokenProcessPool" in f["reason"]
     assert res.summary["per_scenario"]["station_keeping"]["n_ok"] == 2
+
+
+def _sleep(seconds):
+    time.sleep(seconds)
+
+
+def test_stopping_the_pool_leaves_no_executor_thread_to_race_the_exit():
+    # the executor's manager thread closes its wakeup pipe when it sees the workers killed;
+    # still running at interpreter exit, it races the exit hook that writes to that pipe
+    # ("OSError: Bad file descriptor" after an interrupt, seen in CI)
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+    pool = ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn"))
+    futures = [pool.submit(_sleep, 60) for _ in range(3)]
+    deadline = time.monotonic() + 60
+    while not all(f.running() for f in futures[:2]):
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    manager, procs = pool._executor_manager_thread, list(pool._processes.values())
+    campaign._stop_pool(pool)
+    assert not manager.is_alive()
+    assert not any(p.is_alive() for p in procs)
 
 
 def test_a_run_that_raises_inside_the_worker_becomes_a_failed_outcome(tmp_path):
