@@ -376,7 +376,7 @@ def _execute_local(jobs, workers, progress, worker) -> list[Outcome]:
                 outcome = pool.submit(worker, job).result()
             except BrokenProcessPool as exc:
                 outcome = _crash(job, exc)
-                pool.shutdown(wait=False)
+                _stop_pool(pool)         # (joins its manager thread: no race with the exit)
                 pool = None
             except Exception as exc:     # noqa: BLE001
                 outcome = _crash(job, exc)
