@@ -2,13 +2,15 @@
 as an `auv-mj campaign` over seeds 1-8, then one table (mean, 95 % interval, worst, settled).
 
     python tools/control_campaigns.py [--out out/control] [--only NAME ...] [--table-only]
-                                      [--seed-start K] [--held-out DIR]
+                                      [--seed-start K] [--held-out DIR] [--suite realistic]
 
 `--seed-start 11 --out OTHER_DIR` runs the same rows on seeds 11-18, on which no gain or design
 choice was set (give it its own directory: each table reads the seeds its summary names);
 `--held-out DIR` adds such a campaign's mean and interval to the table as a column.
 Reruns skip finished seeds (the campaign's own resume); the table goes to OUT/table.md and
 OUT/table.json. Each row names its scenario and overrides, so any row can be rerun by hand.
+`--suite realistic` runs the station-keeping rows on station_keeping_usbl_dvl instead: the same
+currents and seeds, the sensors a REMUS-100-class vehicle carries and the navigation filter.
 """
 
 from __future__ import annotations
@@ -34,8 +36,15 @@ def current(U: float, bearing: str) -> str:
     return f"current.mean=[{U * math.cos(a):.4f},{U * math.sin(a):.4f},0.0]"
 
 
-def configs() -> list[tuple[str, list[str], list[str]]]:
-    """(name, scenarios, overrides)."""
+def configs(suite: str = "ideal") -> list[tuple[str, list[str], list[str]]]:
+    """(name, scenarios, overrides). suite "realistic": the station-keeping rows only, on
+    station_keeping_usbl_dvl (USBL, DVL, IMU, heading, pressure, the navigation filter)."""
+    if suite == "realistic":
+        rows = [("still water", ["station_keeping_usbl_dvl"], ["current.mean=[0.0,0.0,0.0]"])]
+        for U in SPEEDS:
+            for b in BEARINGS:
+                rows.append((f"{U} m/s {b}", ["station_keeping_usbl_dvl"], [current(U, b)]))
+        return rows
     from auv_mj.params import defaults
     p = defaults()
     rows = [("still water", ["station_keeping"], ["current.mean=[0.0,0.0,0.0]"])]
@@ -131,8 +140,11 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--only", nargs="*", default=None, help="run only these rows (by slug)")
     ap.add_argument("--table-only", action="store_true")
+    ap.add_argument("--suite", choices=("ideal", "realistic"), default="ideal",
+                    help="realistic: the station-keeping rows on the USBL/DVL suite and the "
+                         "navigation filter (station_keeping_usbl_dvl)")
     a = ap.parse_args(argv)
-    rows = configs()
+    rows = configs(a.suite)
     if not a.table_only:
         for name, scen, over in rows:
             if a.only and slug(name) not in a.only:

@@ -8,13 +8,24 @@ plant's truth in place of its estimates, on the campaign's station-keeping rows 
                 (FlowEstimate still runs; its output is replaced);
 * true_state    the position and velocity the law acts on from the plant (the observer still
                 runs and gives the disturbance d^);
-* true_both     both.
+* true_both     both;
+* told_force    the observer told the nominal hull force across the hull (cross-flow lift and
+                drag, the rotation's and the rudder's force) at its velocity and the estimated
+                current c^, as if it were thrust: d^ then holds only the rest (Khalil and
+                Praly's nominal model f0 in the extended-state observer); the flow estimate puts
+                it back before the drag inversion, as it does the transit's lift;
+* told_force_true_current  the same at the plant's current: what that observer would hold
+                if its model's current were exact;
+* told_force_kalman_current  the same at the plant's current plus an error of the size the
+                best estimate from the fixes would have (`kalman_bound`): a Gauss-Markov error
+                per NED axis of its sd and correlation rate, seeded by the run's seed.
 
 A row that a variant does not improve is not bounded by that estimate. Each run is the
 campaign's (`auv-mj campaign` metric: rms after settling, or over the second half of a run that
-never settles). docs/control.md, history 20, has the table and what it shows.
+never settles). docs/control.md, history 20 and 22, has the tables and what they show.
 
     python tools/information_bounds.py --seeds 1-8,11-18 --rows still 0.2:ahead --json out.json
+    python tools/information_bounds.py --kalman
 """
 
 from __future__ import annotations
@@ -28,22 +39,26 @@ from concurrent.futures import ProcessPoolExecutor
 # the campaign table's bearings, current overrides and error (tools/control_campaigns.py)
 from control_campaigns import BEARINGS, current, settled_within, station_error
 
-VARIANTS = ("estimate", "true_current", "true_state", "true_both")
-_MODE = {"variant": "estimate", "phys": None}
+VARIANTS = ("estimate", "true_current", "true_state", "true_both", "told_force",
+            "told_force_true_current", "told_force_kalman_current")
+_MODE = {"variant": "estimate", "phys": None, "told": 0.0}
 
 
 def _install() -> None:
     """Patch the runner and the flow estimate once per process; _MODE selects the variant."""
     from auv_mj import runner
-    from auv_mj.control import estimation
+    from auv_mj.control import allocation, estimation
     from auv_mj.frames import body_to_ned, rot, rot_t
 
     init, inputs, update = (runner.Simulation.__init__, runner.Simulation.controller_inputs,
                             estimation.FlowEstimate.update)
+    mean_force = allocation.TailAllocation.mean_force
 
     def sim_init(self, *a, **k):
         init(self, *a, **k)
         _MODE["phys"] = self.phys
+        _MODE["told"] = 0.0
+        _MODE["err"] = [0.0, 0.0]
 
     def controller_inputs(self):
         readings, stamps, nav = inputs(self)
@@ -53,16 +68,64 @@ def _install() -> None:
             nav = ([float(x) for x in eta[0:3]], rot(R, [float(x) for x in nu[0:3]]))
         return readings, stamps, nav
 
-    def flow_update(self, phi, theta, psi, R, v, d, dt, *a, **k):
-        c, u_r = update(self, phi, theta, psi, R, v, d, dt, *a, **k)
-        if _MODE["variant"] in ("true_current", "true_both"):
+    def flow_update(self, phi, theta, psi, R, v, d, dt, across_only=False, q=0.0, r=0.0,
+                    scale=1.0, fins=(0.0, 0.0), told=(0.0, 0.0)):
+        variant = _MODE["variant"]
+        telling = variant.startswith("told_force") and not across_only
+        if telling:                      # the side force told over the last period: put back
+            told = (told[0] + _MODE["told"], told[1])
+        c, u_r = update(self, phi, theta, psi, R, v, d, dt, across_only, q, r, scale, fins, told)
+        if variant in ("true_current", "true_both"):
             c = self.current = tuple(_MODE["phys"].current.now)
             u_r = abs(rot_t(R, [v[0] - c[0], v[1] - c[1], v[2] - c[2]])[0])
+        _MODE["told"] = 0.0
+        if telling:                      # ... and the one for the period ahead, at c^ or the truth
+            m = self.model
+            cm = c
+            if variant != "told_force":
+                cm = list(_MODE["phys"].current.now)
+            if variant == "told_force_kalman_current":      # (per control period dt)
+                sd, rate, rng, e = _MODE["kalman"]["c_sd"], _MODE["kalman"]["error_rate"], _MODE["rng"], _MODE["err"]
+                g = math.exp(-rate * dt)
+                for i in (0, 1):
+                    e[i] = g * e[i] + sd * math.sqrt(1.0 - g * g) * float(rng.standard_normal())
+                cm = [cm[0] + e[0], cm[1] + e[1], cm[2]]
+            u, vs, w = rot_t(R, [v[0] - cm[0], v[1] - cm[1], v[2] - cm[2]])
+            _MODE["told"] = (m.Y_uv * abs(u) * vs + m.Y_vv * abs(vs) * vs
+                             + m.rotation_force(u, vs, w, q, r)[1] + m.Y_uudr * u * u * fins[0])
         return c, u_r
+
+    def told_mean_force(self, T_mean):
+        X, Y, Z = mean_force(self, T_mean)
+        return X, Y + _MODE["told"], Z
 
     runner.Simulation.__init__ = sim_init
     runner.Simulation.controller_inputs = controller_inputs
     estimation.FlowEstimate.update = flow_update
+    allocation.TailAllocation.mean_force = told_mean_force
+
+
+def kalman_bound(U: float, noise: float, rate: float, sigma: float, mu: float) -> dict:
+    """The least stationary error of any estimate of the current across the hull from position
+    fixes (noise m at rate Hz), at flow speed U (m/s): the Kalman filter of the linear model
+    across the flow, p' = v, v' = u + a (c - v), c' = -mu c + sigma w, a = |Y_uv| U / m_y (the
+    hull's lift, nominal model; the cross-flow drag's share vanishes at small v), u known
+    exactly. Returns the standard deviations (m/s) of the filter's c and v and of the current
+    itself. Optimistic: the real loop also has the forces nothing models."""
+    import numpy as np
+    from scipy.linalg import solve_continuous_are
+    from auv_mj.control.nominal import NominalModel
+    from auv_mj.params import load_params
+    m = NominalModel.from_params(load_params())
+    a = abs(m.Y_uv) * U / m.m_axis[1]
+    F = np.array([[0.0, 1.0, 0.0], [0.0, -a, a], [0.0, 0.0, -mu]])
+    C = np.array([[1.0, 0.0, 0.0]])
+    Q = np.diag([1e-14, 1e-14, sigma * sigma])
+    P = solve_continuous_are(F.T, C.T, Q, np.array([[noise * noise / rate]]))
+    K = P @ C.T / (noise * noise / rate)
+    return {"U": U, "c_sd": float(np.sqrt(P[2, 2])), "v_sd": float(np.sqrt(P[1, 1])),
+            "current_sd": sigma / math.sqrt(2.0 * mu),
+            "error_rate": float(np.abs(np.linalg.eigvals(F - K @ C).real).min())}
 
 
 def _overrides(row: str) -> list[str]:
@@ -80,6 +143,14 @@ def _one(task) -> dict:
         _install()
         _MODE["installed"] = True
     _MODE["variant"] = variant
+    if variant == "told_force_kalman_current":
+        import numpy as np
+        sc = load("station_keeping", _overrides(row), seed=seed)
+        fix, cur = sc["sensors"]["position"], sc["current"]
+        U = math.hypot(*cur["mean"][:2])
+        # (still water has no flow to lift in: the bound at 0.05 m/s stands for it)
+        _MODE["kalman"] = kalman_bound(max(U, 0.05), fix["noise"], fix["rate"], cur["sigma"][1], cur["mu"])
+        _MODE["rng"] = np.random.default_rng(10_000 + seed)
     m = runner.run(load("station_keeping", _overrides(row), seed=seed)).metrics
     return {"variant": variant, "row": row, "seed": seed, "rms_m": station_error(m),
             "settled_120s": settled_within(m), "thrust_energy": m["thrust_energy"]}
@@ -101,7 +172,21 @@ def main(argv=None) -> int:
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json", default=None, help="write every run's result here")
+    ap.add_argument("--kalman", action="store_true",
+                    help="print kalman_bound at the campaign's speeds for station_keeping's "
+                         "fixes and current, and stop")
     a = ap.parse_args(argv)
+    if a.kalman:
+        print("| flow speed [m/s] | current across the hull, sd [m/s] | least error of its "
+              "estimate [m/s] | of the velocity [m/s] |")
+        print("|---|---|---|---|")
+        from auv_mj.scenario import load
+        sc = load("station_keeping")
+        fix, cur = sc["sensors"]["position"], sc["current"]
+        for U in (0.1, 0.2, 0.35, 0.5):
+            k = kalman_bound(U, fix["noise"], fix["rate"], cur["sigma"][1], cur["mu"])
+            print(f"| {U} | {k['current_sd']:.3f} | {k['c_sd']:.3f} | {k['v_sd']:.4f} |")
+        return 0
     for r in a.rows:
         if r == "still":
             continue
