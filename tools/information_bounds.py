@@ -18,7 +18,13 @@ plant's truth in place of its estimates, on the campaign's station-keeping rows 
                 if its model's current were exact;
 * told_force_kalman_current  the same at the plant's current plus an error of the size the
                 best estimate from the fixes would have (`kalman_bound`): a Gauss-Markov error
-                per NED axis of its sd and correlation rate, seeded by the run's seed.
+                per NED axis of its sd and correlation rate, seeded by the run's seed;
+* told_force_filter  a prototype of the estimator that bound asks for: the current from
+                `CurrentFilter`, an extended Kalman filter of (p, v, c) in the horizontal plane
+                with the nominal hull force in its prediction, run beside the shipped observer
+                on the same fixes and the thrust the autopilot tells its observer; the told force
+                weighted by 1 - w, the guidance's flight weight (in flight, telling it made the
+                yaw depart at 0.5 m/s; history 23).
 
 A row that a variant does not improve is not bounded by that estimate. Each run is the
 campaign's (`auv-mj campaign` metric: rms after settling, or over the second half of a run that
@@ -40,14 +46,14 @@ from concurrent.futures import ProcessPoolExecutor
 from control_campaigns import BEARINGS, current, settled_within, station_error
 
 VARIANTS = ("estimate", "true_current", "true_state", "true_both", "told_force",
-            "told_force_true_current", "told_force_kalman_current")
+            "told_force_true_current", "told_force_kalman_current", "told_force_filter")
 _MODE = {"variant": "estimate", "phys": None, "told": 0.0}
 
 
 def _install() -> None:
     """Patch the runner and the flow estimate once per process; _MODE selects the variant."""
     from auv_mj import runner
-    from auv_mj.control import allocation, estimation
+    from auv_mj.control import allocation, autopilot, estimation
     from auv_mj.frames import body_to_ned, rot, rot_t
 
     init, inputs, update = (runner.Simulation.__init__, runner.Simulation.controller_inputs,
@@ -82,7 +88,10 @@ def _install() -> None:
         if telling:                      # ... and the one for the period ahead, at c^ or the truth
             m = self.model
             cm = c
-            if variant != "told_force":
+            if variant == "told_force_filter":
+                f = _MODE.get("filter")
+                cm = c if f is None or not f.ready else [f.x[4], f.x[5], c[2]]
+            elif variant != "told_force":
                 cm = list(_MODE["phys"].current.now)
             if variant == "told_force_kalman_current":      # (per control period dt)
                 sd, rate, rng, e = _MODE["kalman"]["c_sd"], _MODE["kalman"]["error_rate"], _MODE["rng"], _MODE["err"]
@@ -93,7 +102,26 @@ def _install() -> None:
             u, vs, w = rot_t(R, [v[0] - cm[0], v[1] - cm[1], v[2] - cm[2]])
             _MODE["told"] = (m.Y_uv * abs(u) * vs + m.Y_vv * abs(vs) * vs
                              + m.rotation_force(u, vs, w, q, r)[1] + m.Y_uudr * u * u * fins[0])
+            if variant == "told_force_filter" and _MODE.get("filter") is not None:
+                _MODE["told"] *= 1.0 - _MODE["filter"].pilot.guidance.w
         return c, u_r
+
+    step = autopilot.Autopilot.step
+
+    def pilot_step(self, t, readings, stamps=None, nav=None):
+        if _MODE["variant"] != "told_force_filter":
+            return step(self, t, readings, stamps, nav)
+        f = _MODE.get("filter")
+        if f is None or f.pilot is not self:
+            f = _MODE["filter"] = CurrentFilter(self, 1e-5, _MODE["current_sigma"] ** 2)
+        att, rate, pos = readings["attitude"], readings["angular_rate"], readings["position"]
+        if att is not None and pos is not None:
+            f.step(t, float(att[2]), float(rate[2]), pos,
+                   None if stamps is None else stamps.get("position"))
+        out = step(self, t, readings, stamps, nav)
+        if out is not None:
+            f.applied(_MODE["told"])
+        return out
 
     def told_mean_force(self, T_mean):
         X, Y, Z = mean_force(self, T_mean)
@@ -103,6 +131,76 @@ def _install() -> None:
     runner.Simulation.controller_inputs = controller_inputs
     estimation.FlowEstimate.update = flow_update
     allocation.TailAllocation.mean_force = told_mean_force
+    autopilot.Autopilot.step = pilot_step
+
+
+class CurrentFilter:
+    """Prototype (an experiment): the extended Kalman filter of x = (p_N, p_E, v_N, v_E, c_N, c_E)
+    with p' = v, v' = a + R M^-1 f0(R^T (v - c)), c' = w: a the thrust's acceleration the
+    autopilot tells its observer, f0 the nominal hull force in the yaw frame (axial drag; across
+    the hull the lift, the cross-flow drag, the yaw rate's and the rudder's force). Process
+    noise: q_v on v (the forces f0 leaves out), q_c on c (the current's wander); the fixes'
+    variance from the scenario. Finite-difference Jacobian, numpy: slow, for measuring only."""
+
+    def __init__(self, pilot, q_v: float, q_c: float):
+        import numpy as np
+        self.np, self.pilot, self.m = np, pilot, pilot.model
+        self.q_v, self.q_c = q_v, q_c
+        self.ready, self.t, self.stamp = False, None, None
+        self.a = [0.0, 0.0]
+        self.psi = self.r = self.fin = 0.0
+
+    def f(self, x):
+        m, cp, sp = self.m, math.cos(self.psi), math.sin(self.psi)
+        vn, ve = x[2] - x[4], x[3] - x[5]
+        u, v = cp * vn + sp * ve, -sp * vn + cp * ve
+        X = m.X_uu * u * abs(u)
+        Y = (m.Y_uv * abs(u) * v + m.Y_vv * abs(v) * v + m.rotation_force(u, v, 0.0, 0.0, self.r)[1]
+             + m.Y_uudr * u * u * self.fin)
+        ax, ay = X / m.m_axis[0], Y / m.m_axis[1]
+        return self.np.array([x[2], x[3], self.a[0] + cp * ax - sp * ay,
+                              self.a[1] + sp * ax + cp * ay, 0.0, 0.0])
+
+    def step(self, t, psi, r, pos, stamp):
+        np = self.np
+        if not self.ready:
+            self.x = np.array([pos[0], pos[1], 0.0, 0.0, 0.0, 0.0])
+            self.P = np.diag([self.noise ** 2] * 2 + [0.1 ** 2] * 2 + [0.3 ** 2] * 2)
+            self.ready, self.t, self.stamp, self.psi, self.r = True, t, stamp, psi, r
+            return
+        dt, self.t = t - self.t, t
+        if dt > 0:
+            f0 = self.f(self.x)
+            J = np.zeros((6, 6))
+            J[0, 2] = J[1, 3] = 1.0
+            for j in (2, 3, 4, 5):
+                xp = self.x.copy()
+                xp[j] += 1e-5
+                J[:, j] = (self.f(xp) - f0) / 1e-5
+            x1 = self.x + dt * f0                       # Heun
+            self.x = 0.5 * (self.x + x1 + dt * self.f(x1))
+            F = np.eye(6) + dt * J + 0.5 * dt * dt * J @ J
+            self.P = F @ self.P @ F.T + np.diag([0, 0, self.q_v, self.q_v, self.q_c, self.q_c]) * dt
+        self.psi, self.r = psi, r
+        if stamp is None or stamp != self.stamp:         # a new fix
+            self.stamp = stamp
+            H = np.zeros((2, 6))
+            H[0, 0] = H[1, 1] = 1.0
+            K = self.P @ H.T @ np.linalg.inv(H @ self.P @ H.T + self.noise ** 2 * np.eye(2))
+            self.x = self.x + K @ (np.array([pos[0], pos[1]]) - self.x[:2])
+            self.P = (np.eye(6) - K @ H) @ self.P
+
+    @property
+    def noise(self) -> float:
+        return _MODE["fix_noise"]
+
+    def applied(self, told: float) -> None:
+        """After the autopilot's period: the thrust's acceleration it told its observer (less
+        the told side force, which this filter computes itself) and the rudder it set."""
+        a, cp, sp = self.pilot.a_applied, math.cos(self.psi), math.sin(self.psi)
+        ty = told / self.m.m_axis[1]
+        self.a = [a[0] + sp * ty, a[1] - cp * ty]
+        self.fin = self.pilot._fins[0]
 
 
 def kalman_bound(U: float, noise: float, rate: float, sigma: float, mu: float) -> dict:
@@ -143,9 +241,12 @@ def _one(task) -> dict:
         _install()
         _MODE["installed"] = True
     _MODE["variant"] = variant
+    sc = load("station_keeping", _overrides(row), seed=seed)
+    _MODE["fix_noise"] = sc["sensors"]["position"]["noise"]
+    _MODE["current_sigma"] = sc["current"]["sigma"][1]
+    _MODE["filter"] = None
     if variant == "told_force_kalman_current":
         import numpy as np
-        sc = load("station_keeping", _overrides(row), seed=seed)
         fix, cur = sc["sensors"]["position"], sc["current"]
         U = math.hypot(*cur["mean"][:2])
         # (still water has no flow to lift in: the bound at 0.05 m/s stands for it)
