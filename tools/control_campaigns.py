@@ -39,18 +39,17 @@ def current(U: float, bearing: str) -> str:
 def configs(suite: str = "ideal") -> list[tuple[str, list[str], list[str]]]:
     """(name, scenarios, overrides). suite "realistic": the station-keeping rows only, on
     station_keeping_usbl_dvl (USBL, DVL, IMU, heading, pressure, the navigation filter)."""
-    if suite == "realistic":
-        rows = [("still water", ["station_keeping_usbl_dvl"], ["current.mean=[0.0,0.0,0.0]"])]
+    def station(scenario):
+        rows = [("still water", [scenario], ["current.mean=[0.0,0.0,0.0]"])]
         for U in SPEEDS:
             for b in BEARINGS:
-                rows.append((f"{U} m/s {b}", ["station_keeping_usbl_dvl"], [current(U, b)]))
+                rows.append((f"{U} m/s {b}", [scenario], [current(U, b)]))
         return rows
+    if suite == "realistic":
+        return station("station_keeping_usbl_dvl")
     from auv_mj.params import defaults
     p = defaults()
-    rows = [("still water", ["station_keeping"], ["current.mean=[0.0,0.0,0.0]"])]
-    for U in SPEEDS:
-        for b in BEARINGS:
-            rows.append((f"{U} m/s {b}", ["station_keeping"], [current(U, b)]))
+    rows = station("station_keeping")
     rows.append(("1 Hz fixes, 0.15 m", ["station_keeping"],
                  ["sensors.position.rate=1.0", "sensors.position.noise=0.15"]))
     for f, tag in ((1.2, "+20 %"), (0.8, "-20 %")):

@@ -43,7 +43,7 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 
 # the campaign table's bearings, current overrides and error (tools/control_campaigns.py)
-from control_campaigns import BEARINGS, current, settled_within, station_error
+from control_campaigns import BEARINGS, SPEEDS, current, settled_within, station_error
 
 VARIANTS = ("estimate", "true_current", "true_state", "true_both", "told_force",
             "told_force_true_current", "told_force_kalman_current", "told_force_filter")
@@ -100,8 +100,7 @@ def _install() -> None:
                     e[i] = g * e[i] + sd * math.sqrt(1.0 - g * g) * float(rng.standard_normal())
                 cm = [cm[0] + e[0], cm[1] + e[1], cm[2]]
             u, vs, w = rot_t(R, [v[0] - cm[0], v[1] - cm[1], v[2] - cm[2]])
-            _MODE["told"] = (m.Y_uv * abs(u) * vs + m.Y_vv * abs(vs) * vs
-                             + m.rotation_force(u, vs, w, q, r)[1] + m.Y_uudr * u * u * fins[0])
+            _MODE["told"] = _side_force(m, u, vs, w, q, r, fins[0])
             if variant == "told_force_filter" and _MODE.get("filter") is not None:
                 _MODE["told"] *= 1.0 - _MODE["filter"].pilot.guidance.w
         return c, u_r
@@ -134,6 +133,14 @@ def _install() -> None:
     autopilot.Autopilot.step = pilot_step
 
 
+def _side_force(m, u: float, v: float, w: float, q: float, r: float, rudder: float) -> float:
+    """The nominal hull force across the hull (N, body y) at the velocity through the water
+    (u, v, w), the rates q, r and the rudder angle: lift, cross-flow drag, the rotation's force
+    (NominalModel.rotation_force) and the rudder's."""
+    return (m.Y_uv * abs(u) * v + m.Y_vv * abs(v) * v + m.rotation_force(u, v, w, q, r)[1]
+            + m.Y_uudr * u * u * rudder)
+
+
 class CurrentFilter:
     """Prototype (an experiment): the extended Kalman filter of x = (p_N, p_E, v_N, v_E, c_N, c_E)
     with p' = v, v' = a + R M^-1 f0(R^T (v - c)), c' = w: a the thrust's acceleration the
@@ -155,8 +162,7 @@ class CurrentFilter:
         vn, ve = x[2] - x[4], x[3] - x[5]
         u, v = cp * vn + sp * ve, -sp * vn + cp * ve
         X = m.X_uu * u * abs(u)
-        Y = (m.Y_uv * abs(u) * v + m.Y_vv * abs(v) * v + m.rotation_force(u, v, 0.0, 0.0, self.r)[1]
-             + m.Y_uudr * u * u * self.fin)
+        Y = _side_force(m, u, v, 0.0, 0.0, self.r, self.fin)
         ax, ay = X / m.m_axis[0], Y / m.m_axis[1]
         return self.np.array([x[2], x[3], self.a[0] + cp * ax - sp * ay,
                               self.a[1] + sp * ax + cp * ay, 0.0, 0.0])
@@ -242,17 +248,17 @@ def _one(task) -> dict:
         _MODE["installed"] = True
     _MODE["variant"] = variant
     sc = load("station_keeping", _overrides(row), seed=seed)
-    _MODE["fix_noise"] = sc["sensors"]["position"]["noise"]
-    _MODE["current_sigma"] = sc["current"]["sigma"][1]
+    fix, cur = sc["sensors"]["position"], sc["current"]
+    _MODE["fix_noise"] = fix["noise"]
+    _MODE["current_sigma"] = cur["sigma"][1]
     _MODE["filter"] = None
     if variant == "told_force_kalman_current":
         import numpy as np
-        fix, cur = sc["sensors"]["position"], sc["current"]
         U = math.hypot(*cur["mean"][:2])
         # (still water has no flow to lift in: the bound at 0.05 m/s stands for it)
         _MODE["kalman"] = kalman_bound(max(U, 0.05), fix["noise"], fix["rate"], cur["sigma"][1], cur["mu"])
         _MODE["rng"] = np.random.default_rng(10_000 + seed)
-    m = runner.run(load("station_keeping", _overrides(row), seed=seed)).metrics
+    m = runner.run(sc).metrics
     return {"variant": variant, "row": row, "seed": seed, "rms_m": station_error(m),
             "settled_120s": settled_within(m), "thrust_energy": m["thrust_energy"]}
 
@@ -284,7 +290,7 @@ def main(argv=None) -> int:
         from auv_mj.scenario import load
         sc = load("station_keeping")
         fix, cur = sc["sensors"]["position"], sc["current"]
-        for U in (0.1, 0.2, 0.35, 0.5):
+        for U in SPEEDS:
             k = kalman_bound(U, fix["noise"], fix["rate"], cur["sigma"][1], cur["mu"])
             print(f"| {U} | {k['current_sd']:.3f} | {k['c_sd']:.3f} | {k['v_sd']:.4f} |")
         return 0
