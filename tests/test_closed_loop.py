@@ -25,6 +25,10 @@ def _run(name, seed=None, overrides=()):
     ("station_keeping_continuous", None, ()),
     ("station_keeping_pid", None, ()),
     ("station_keeping", 12, ("current.mean=[0.5,0.0,0.0]",)),      # flight, held-out seed
+    # the law on the navigation filter's (USBL + DVL) estimate, in flight from astern: the yaw
+    # departure of docs/control.md history 23 (5.96 and 0.94 m here before history 24)
+    ("station_keeping_usbl_dvl", 3, ("current.mean=[-0.5,0.0,0.0]",)),
+    ("station_keeping_usbl_dvl", 13, ("current.mean=[-0.5,0.0,0.0]",)),   # held out
 ])
 def test_station_keeping_holds_the_point_in_the_current(name, seed, overrides):
     r = _run(name, seed, overrides)

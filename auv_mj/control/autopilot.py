@@ -178,7 +178,8 @@ class Autopilot:
                 obs.correct(2, float(depth[0]), t)
         self._t = t
         p_hat = obs.p if nav is None or nav[0] is None else nav[0]
-        v_hat = obs.v if nav is None or nav[1] is None else nav[1]
+        measured_v = nav is not None and nav[1] is not None    # (a navigation filter's)
+        v_hat = nav[1] if measured_v else obs.v
         phi, theta, psi = float(att[0]), float(att[1]), float(att[2])
         R = body_to_ned(phi, theta, psi)
         mb = self._m
@@ -237,7 +238,8 @@ class Autopilot:
         # step of rate at an arc's end, which the hull cannot follow, becomes a ramp)
         track_rate = self._track_rate
         r_path = 0.0 if track_rate is None else track_rate(t, 1.0 / (lam * g.attitude_omega))
-        X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path)
+        X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path,
+                                  measured_velocity=measured_v)
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,
                                   float(rate[1]), float(rate[2]), u_r, self.guidance.alpha_ref,
                                   self.guidance.r_ref, self.guidance.beta_ref)

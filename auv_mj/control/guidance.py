@@ -53,7 +53,7 @@ class Guidance:
         self.transit = False               # the reference is moving (_transit)
         self.r_ref = 0.0                   # yaw rate target (rad/s): the path's turn, in transit
         self.beta_ref = 0.0                # sideslip target (rad): the turn's, in transit
-        self.F_filt = None                 # the wanted force, low-passed at omega_a
+        self.F_filt = None                 # the wanted force, low-passed (step)
         self.scale = 1.0                   # the bandwidth schedule's factor (design.py)
         self._kappa = model.turn_curvature()
         # below this horizontal force (the drag at speed_floor) its direction is noise
@@ -76,16 +76,20 @@ class Guidance:
         return max(U, self.c.speed_floor) * self._kappa
 
     def step(self, F_ned, psi: float, theta: float, v_ref, c_hat, u_r: float,
-             dt: float, v_want=None, F_ff=None, r_path: float = 0.0) -> tuple:
+             dt: float, v_want=None, F_ff=None, r_path: float = 0.0,
+             measured_velocity: bool = False) -> tuple:
         """F_ned: force wanted (N, NED); psi, theta: measured attitude; v_ref: reference velocity
         (NED); c_hat: estimated current (NED); u_r: estimated flow speed along the hull (m/s);
         v_want: the velocity over ground the law wants (its virtual
         control); F_ff: the part of F_ned that is
         not the law's correction (disturbance and buoyancy), N, NED; r_path: the reference's
-        turn rate over ground (rad/s, `RoundedPath.track_rate`).
+        turn rate over ground (rad/s, `RoundedPath.track_rate`); measured_velocity: the law's
+        velocity is a navigation filter's, not the observer's.
         Returns (X, Z): the axial and (hovering) vertical force wanted of the tail, body FRD.
         The attitude targets see the force low-passed at the attitude bandwidth (the hull
-        cannot follow faster)."""
+        cannot follow faster); with a measured velocity, at the observer's bandwidth omega_o
+        if slower: the observer's velocity is that smooth, and one that is not carries the
+        hull's own sway into the crab, a yaw-sway loop (docs/control.md history 24)."""
         c, m = self.c, self.m
         entering = not self.transit
         self.transit = transit = v_want is not None and self.moving(v_ref)
@@ -97,7 +101,8 @@ class Guidance:
         if self.psi_base is None:
             self.psi_base = psi
             self.F_filt = list(F_ned)
-        wa = self.scale * self.g.attitude_omega
+        wa = self.scale * (min(self.g.attitude_omega, -self.g.observer_poles[0])
+                           if measured_velocity else self.g.attitude_omega)
         ka = dt * wa / (1.0 + dt * wa)
         for i in range(3):
             self.F_filt[i] += ka * (F_ned[i] - self.F_filt[i])
