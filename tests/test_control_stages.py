@@ -12,7 +12,7 @@ import pytest
 from auv_mj.control.allocation import TailAllocation
 from auv_mj.control.attitude import AttitudeControl
 from auv_mj.control.design import DesignChoices, derive
-from auv_mj.control.estimation import ExtendedObserver, correction_gain
+from auv_mj.control.estimation import CurrentFilter, ExtendedObserver, _hull_accel, correction_gain
 from auv_mj.control.guidance import Guidance
 from auv_mj.control.nominal import NominalModel
 from auv_mj.params import load_params
@@ -665,3 +665,65 @@ def test_flow_estimate_across_the_hull_only_ignores_an_axial_residual():
             assert lateral == pytest.approx(0.2, abs=0.01) and abs(axial) < 0.01
         else:
             assert lateral < 0.15
+
+
+# --- current filter -------------------------------------------------------------------------
+def _hull_force_ned(psi, w, r, rudder):
+    """The nominal hull's acceleration (NED) at the velocity through the water w (NED), written
+    out: axial drag, and across the hull lift, cross-flow drag, the yaw rate's and the rudder's
+    force (the added mass's part of Y_ur u r is (m_y - m) u r)."""
+    cp, sp = math.cos(psi), math.sin(psi)
+    u, s = cp * w[0] + sp * w[1], -sp * w[0] + cp * w[1]
+    X = P["X_uu"] * u * abs(u)
+    Y = (P["Y_uv"] * abs(u) * s + P["Y_vv"] * abs(s) * s
+         + (P["Y_ur"] + MODEL.m_axis[1] - P["m"]) * u * r + P["Y_uudr"] * u * u * rudder)
+    ax, ay = X / MODEL.m_axis[0], Y / MODEL.m_axis[1]
+    return cp * ax - sp * ay, sp * ax + cp * ay
+
+
+def test_current_filter_model_is_the_nominal_hull_and_its_jacobian_is_exact():
+    f = CurrentFilter(MODEL, 1e-5, 1e-8, 0.05 ** 2)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        x = rng.normal(0.0, 0.3, 6)
+        psi, r, rudder = rng.uniform(-3, 3), rng.normal(0, 0.1), rng.normal(0, 0.1)
+        a, G = np.empty(2), np.empty((2, 2))
+        _hull_accel(x, psi, r, rudder, f._hp, a, G)
+        w = (x[2] - x[4], x[3] - x[5])
+        assert np.allclose(a, _hull_force_ned(psi, w, r, rudder), rtol=1e-12, atol=1e-15)
+        for j in range(2):                      # d a / d (v - c), central differences
+            h = 1e-6
+            wp, wm = list(w), list(w)
+            wp[j] += h
+            wm[j] -= h
+            col = (np.array(_hull_force_ned(psi, wp, r, rudder))
+                   - np.array(_hull_force_ned(psi, wm, r, rudder))) / (2 * h)
+            assert np.allclose(G[:, j], col, rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_current_filter_finds_a_steady_current_from_the_thrust_that_holds_a_turning_hull(seed):
+    """A hull held at rest in a 0.19 m/s current by the thrust its drag needs, its heading
+    turning at 0.01 rad/s (the current's direction is seen from several headings: at one
+    heading a flow across the hull and one along it can make nearly the same force), fixes of
+    0.05 m at 5 Hz: the current within 0.015 m/s over the last 100 s of 300 s. A filter that
+    stays at rest (no current) is 0.19 m/s off."""
+    c, r, dt = (0.18, -0.07), 0.01, 0.05
+    f = CurrentFilter(MODEL, 1e-5, 1e-8, 0.05 ** 2)
+    f.reset((0.0, 0.0))
+    rng = np.random.default_rng(seed)
+    worst = 0.0
+    for k in range(6000):
+        psi = 0.4 + r * k * dt
+        a_hull = _hull_force_ned(psi, (-c[0], -c[1]), r, 0.0)
+        f.predict((-a_hull[0], -a_hull[1]), psi, r, 0.0, dt)
+        if k % 4 == 3:
+            f.correct(rng.normal(0.0, 0.05, 2))
+        if k * dt >= 200.0:
+            worst = max(worst, math.hypot(f.current[0] - c[0], f.current[1] - c[1]))
+    assert worst < 0.015, worst
+
+
+def test_current_filter_refuses_non_positive_noise():
+    with pytest.raises(ValueError):
+        CurrentFilter(MODEL, 0.0, 1e-8, 0.01)

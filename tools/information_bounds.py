@@ -142,67 +142,43 @@ def _side_force(m, u: float, v: float, w: float, q: float, r: float, rudder: flo
 
 
 class CurrentFilter:
-    """Prototype (an experiment): the extended Kalman filter of x = (p_N, p_E, v_N, v_E, c_N, c_E)
-    with p' = v, v' = a + R M^-1 f0(R^T (v - c)), c' = w: a the thrust's acceleration the
-    autopilot tells its observer, f0 the nominal hull force in the yaw frame (axial drag; across
-    the hull the lift, the cross-flow drag, the yaw rate's and the rudder's force). Process
+    """The prototype's adapter (an experiment) around `estimation.CurrentFilter`, the extended
+    Kalman filter of (p_N, p_E, v_N, v_E, c_N, c_E) with the nominal hull force in its
+    prediction: fed per control period the heading, the yaw rate, the fix (when new) and,
+    after the autopilot's period, the thrust's acceleration it told its observer (less the
+    told side force, which the filter's model computes itself) and the rudder it set. Process
     noise: q_v on v (the forces f0 leaves out), q_c on c (the current's wander); the fixes'
-    variance from the scenario. Finite-difference Jacobian, numpy: slow, for measuring only."""
+    variance from the scenario."""
 
     def __init__(self, pilot, q_v: float, q_c: float):
-        import numpy as np
-        self.np, self.pilot, self.m = np, pilot, pilot.model
-        self.q_v, self.q_c = q_v, q_c
-        self.ready, self.t, self.stamp = False, None, None
+        from auv_mj.control.estimation import CurrentFilter as EKF
+        self.pilot, self.m = pilot, pilot.model
+        self.ekf = EKF(pilot.model, q_v, q_c, _MODE["fix_noise"] ** 2)
+        self.t, self.stamp = None, None
         self.a = [0.0, 0.0]
         self.psi = self.r = self.fin = 0.0
 
-    def f(self, x):
-        m, cp, sp = self.m, math.cos(self.psi), math.sin(self.psi)
-        vn, ve = x[2] - x[4], x[3] - x[5]
-        u, v = cp * vn + sp * ve, -sp * vn + cp * ve
-        X = m.X_uu * u * abs(u)
-        Y = _side_force(m, u, v, 0.0, 0.0, self.r, self.fin)
-        ax, ay = X / m.m_axis[0], Y / m.m_axis[1]
-        return self.np.array([x[2], x[3], self.a[0] + cp * ax - sp * ay,
-                              self.a[1] + sp * ax + cp * ay, 0.0, 0.0])
+    @property
+    def ready(self) -> bool:
+        return self.ekf.ready
+
+    @property
+    def x(self):
+        return self.ekf.x
 
     def step(self, t, psi, r, pos, stamp):
-        np = self.np
-        if not self.ready:
-            self.x = np.array([pos[0], pos[1], 0.0, 0.0, 0.0, 0.0])
-            self.P = np.diag([self.noise ** 2] * 2 + [0.1 ** 2] * 2 + [0.3 ** 2] * 2)
-            self.ready, self.t, self.stamp, self.psi, self.r = True, t, stamp, psi, r
+        if not self.ekf.ready:
+            self.ekf.reset(pos)
+            self.t, self.stamp, self.psi, self.r = t, stamp, psi, r
             return
         dt, self.t = t - self.t, t
-        if dt > 0:
-            f0 = self.f(self.x)
-            J = np.zeros((6, 6))
-            J[0, 2] = J[1, 3] = 1.0
-            for j in (2, 3, 4, 5):
-                xp = self.x.copy()
-                xp[j] += 1e-5
-                J[:, j] = (self.f(xp) - f0) / 1e-5
-            x1 = self.x + dt * f0                       # Heun
-            self.x = 0.5 * (self.x + x1 + dt * self.f(x1))
-            F = np.eye(6) + dt * J + 0.5 * dt * dt * J @ J
-            self.P = F @ self.P @ F.T + np.diag([0, 0, self.q_v, self.q_v, self.q_c, self.q_c]) * dt
+        self.ekf.predict(self.a, self.psi, self.r, self.fin, dt)
         self.psi, self.r = psi, r
         if stamp is None or stamp != self.stamp:         # a new fix
             self.stamp = stamp
-            H = np.zeros((2, 6))
-            H[0, 0] = H[1, 1] = 1.0
-            K = self.P @ H.T @ np.linalg.inv(H @ self.P @ H.T + self.noise ** 2 * np.eye(2))
-            self.x = self.x + K @ (np.array([pos[0], pos[1]]) - self.x[:2])
-            self.P = (np.eye(6) - K @ H) @ self.P
-
-    @property
-    def noise(self) -> float:
-        return _MODE["fix_noise"]
+            self.ekf.correct(pos)
 
     def applied(self, told: float) -> None:
-        """After the autopilot's period: the thrust's acceleration it told its observer (less
-        the told side force, which this filter computes itself) and the rudder it set."""
         a, cp, sp = self.pilot.a_applied, math.cos(self.psi), math.sin(self.psi)
         ty = told / self.m.m_axis[1]
         self.a = [a[0] + sp * ty, a[1] - cp * ty]

@@ -23,9 +23,12 @@ corner of the reference path moves nothing in it.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..frames import body_to_ned, rot, rot_t, wrap_scalar
+from ..jit import njit
 
 
 def _phi(T: float) -> np.ndarray:
@@ -178,3 +181,134 @@ class FlowEstimate:
         self.current = tuple(c)
         u_r = abs(rot_t(R, [v[0] - c[0], v[1] - c[1], v[2] - c[2]])[0])
         return self.current, u_r
+
+
+@njit
+def _hull_accel(x, psi, r, rudder, hp, out_a, out_G):
+    """The nominal hull's acceleration across the horizontal plane at the state x = (p_N, p_E,
+    v_N, v_E, c_N, c_E) (out_a, NED, m/s^2) and its Jacobian with respect to the velocity
+    through the water, G = d a / d (v - c) (out_G, 2x2, NED). hp = (X_uu, Y_uv, Y_vv, Y_ur + m_y,
+    Y_uudr, m_x, m_y): axial drag X_uu u|u|; across the hull the lift Y_uv |u| v, the cross-flow
+    drag Y_vv v|v|, the yaw rate's force (Y_ur + m_y) u r and the rudder's Y_uudr u^2 rudder."""
+    cp, sp = math.cos(psi), math.sin(psi)
+    wn, we = x[2] - x[4], x[3] - x[5]
+    u, s = cp * wn + sp * we, -sp * wn + cp * we
+    au, as_ = abs(u), abs(s)
+    X = hp[0] * u * au
+    Y = hp[1] * au * s + hp[2] * as_ * s + hp[3] * u * r + hp[4] * u * u * rudder
+    ax, ay = X / hp[5], Y / hp[6]
+    out_a[0] = cp * ax - sp * ay
+    out_a[1] = sp * ax + cp * ay
+    # body Jacobian B = d(ax, ay) / d(u, s), then G = R B R^T
+    b00 = 2.0 * hp[0] * au / hp[5]
+    b10 = (hp[1] * math.copysign(1.0, u) * s + hp[3] * r + 2.0 * hp[4] * u * rudder) / hp[6]
+    b11 = (hp[1] * au + 2.0 * hp[2] * as_) / hp[6]
+    # R B = [[cp b00 - sp b10, -sp b11], [sp b00 + cp b10, cp b11]]
+    m00, m01 = cp * b00 - sp * b10, -sp * b11
+    m10, m11 = sp * b00 + cp * b10, cp * b11
+    out_G[0, 0] = m00 * cp - m01 * sp
+    out_G[0, 1] = m00 * sp + m01 * cp
+    out_G[1, 0] = m10 * cp - m11 * sp
+    out_G[1, 1] = m10 * sp + m11 * cp
+
+
+@njit
+def _filter_predict(x, P, a_thrust, psi, r, rudder, hp, q_v, q_c, dt):
+    """Advance (x, P) by dt: Heun on x' = (v, a_thrust + a_hull(x), 0), and
+    P <- F P F^T + Q dt with F = I + dt J + dt^2 J^2 / 2, J the model's Jacobian."""
+    a0, G = np.empty(2), np.empty((2, 2))
+    _hull_accel(x, psi, r, rudder, hp, a0, G)
+    x1 = x.copy()
+    x1[0] += dt * x[2]
+    x1[1] += dt * x[3]
+    x1[2] += dt * (a_thrust[0] + a0[0])
+    x1[3] += dt * (a_thrust[1] + a0[1])
+    a1, G1 = np.empty(2), np.empty((2, 2))
+    _hull_accel(x1, psi, r, rudder, hp, a1, G1)
+    x[0] += 0.5 * dt * (x[2] + x1[2])
+    x[1] += 0.5 * dt * (x[3] + x1[3])
+    x[2] += 0.5 * dt * (2.0 * a_thrust[0] + a0[0] + a1[0])
+    x[3] += 0.5 * dt * (2.0 * a_thrust[1] + a0[1] + a1[1])
+    J = np.zeros((6, 6))
+    J[0, 2] = J[1, 3] = 1.0
+    J[2:4, 2:4] = G
+    J[2:4, 4:6] = -G
+    F = np.eye(6) + dt * J + 0.5 * dt * dt * (J @ J)
+    P[:, :] = F @ P @ F.T
+    P[2, 2] += q_v * dt
+    P[3, 3] += q_v * dt
+    P[4, 4] += q_c * dt
+    P[5, 5] += q_c * dt
+
+
+@njit
+def _filter_correct(x, P, y, var):
+    """A position fix y (p_N, p_E) of variance var per axis: the Kalman update, P symmetric."""
+    S00, S01, S11 = P[0, 0] + var, P[0, 1], P[1, 1] + var
+    det = S00 * S11 - S01 * S01
+    i00, i01, i11 = S11 / det, -S01 / det, S00 / det
+    e0, e1 = y[0] - x[0], y[1] - x[1]
+    K = np.empty((6, 2))
+    for i in range(6):
+        K[i, 0] = P[i, 0] * i00 + P[i, 1] * i01
+        K[i, 1] = P[i, 0] * i01 + P[i, 1] * i11
+        x[i] += K[i, 0] * e0 + K[i, 1] * e1
+    PH = P[0:2, :].copy()
+    for i in range(6):
+        for j in range(6):
+            P[i, j] -= K[i, 0] * PH[0, j] + K[i, 1] * PH[1, j]
+    for i in range(6):
+        for j in range(i + 1, 6):
+            P[i, j] = P[j, i] = 0.5 * (P[i, j] + P[j, i])
+
+
+class CurrentFilter:
+    """The horizontal current from the position fixes through the nominal hull: an extended
+    Kalman filter of x = (p_N, p_E, v_N, v_E, c_N, c_E) with
+
+        p' = v,   v' = a + R(psi) M^-1 f0(R(psi)^T (v - c)),   c' = w_c,
+
+    a the acceleration the thrust applies (what the autopilot tells its observer), f0 the
+    nominal hull force in the yaw frame (`_hull_accel`: axial drag; across the hull lift,
+    cross-flow drag, the yaw rate's and the rudder's force), q_v the density of the forces f0
+    leaves out (m^2/s^3), q_c the current's wander (m^2/s^3), fixes of variance `fix_var` (m^2)
+    per axis. The Jacobian is analytic; the arithmetic is compiled (jit.py). Not yet in the
+    closed loop: `tools/information_bounds.py` (variant told_force_filter) runs it beside the
+    observer (docs/control.md history 23-25)."""
+
+    def __init__(self, model, q_v: float, q_c: float, fix_var: float):
+        if not (q_v > 0 and q_c > 0 and fix_var > 0):
+            raise ValueError("the filter's noise densities and the fix variance must be positive")
+        self.model = model
+        self.q_v, self.q_c, self.fix_var = float(q_v), float(q_c), float(fix_var)
+        m = model
+        self._hp = np.array([m.X_uu, m.Y_uv, m.Y_vv, m.Y_ur + (m.m_axis[1] - m.m), m.Y_uudr,
+                             m.m_axis[0], m.m_axis[1]], float)
+        self.x = np.zeros(6)
+        self.P = np.zeros((6, 6))
+        self.ready = False
+        self._a = np.zeros(2)
+        self._y = np.zeros(2)
+
+    def reset(self, p, sd_v: float = 0.1, sd_c: float = 0.3) -> None:
+        """Start at the fix p (N, E) at rest, with the velocity and current sd given (m/s)."""
+        self.x[:] = (p[0], p[1], 0.0, 0.0, 0.0, 0.0)
+        self.P[:, :] = np.diag([self.fix_var] * 2 + [sd_v * sd_v] * 2 + [sd_c * sd_c] * 2)
+        self.ready = True
+
+    def predict(self, a_ne, psi: float, r: float, rudder: float, dt: float) -> None:
+        """Advance dt (s) with the thrust's acceleration a_ne (N, E; m/s^2), the heading psi and
+        yaw rate r (rad, rad/s) and the mean rudder angle (rad), held over dt."""
+        if dt > 0:
+            self._a[0], self._a[1] = a_ne[0], a_ne[1]
+            _filter_predict(self.x, self.P, self._a, psi, r, rudder, self._hp, self.q_v,
+                            self.q_c, dt)
+
+    def correct(self, p) -> None:
+        """A position fix p (N, E; m)."""
+        self._y[0], self._y[1] = p[0], p[1]
+        _filter_correct(self.x, self.P, self._y, self.fix_var)
+
+    @property
+    def current(self) -> tuple:
+        return float(self.x[4]), float(self.x[5])
