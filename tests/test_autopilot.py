@@ -156,3 +156,41 @@ def test_the_vehicle_is_brought_back_to_the_point_against_the_current(thruster):
     err = np.linalg.norm(r.log[:, 1:4] - r.log[:, [runner.COL[k] for k in ("x_ref", "y_ref", "z_ref")]], axis=1)
     assert r.diverged is None
     assert err[0] > 1.4 and err[-1] < 0.5, err[-1]
+
+
+# --- the observer told the hull's side force at the current filter's current (history 25) ----
+FIXES = {"position": (5.0, 0.05), "depth": (10.0, 0.02)}
+
+
+def test_holding_station_the_observer_is_told_the_hull_side_force_at_the_filtered_current():
+    P = load_params()
+    ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"), Path([[0.0, 0.0, 10.0]]),
+                   np.random.default_rng(0), fixes=FIXES)
+    ap.step(0.0, readings())
+    assert ap.current_filter is not None and ap._side_told == 0.0   # no current known yet
+    ap.current_filter.x[4:6] = (0.0, 0.2)     # 0.2 m/s toward east, across the north-facing hull
+    ap.step(DT, readings())
+    # at the observer's velocity and the filter's current after this period's fix (the inputs),
+    # across the hull (body y = east): u = v_N - c_N, s = v_E - c_E; hovering (w = 0), no
+    # rotation, no rudder yet: Y = Y_uv |u| s + Y_vv |s| s, pushing the hull east with the water
+    v, c = ap.observer.v, ap.current_filter.current
+    assert c[1] == pytest.approx(0.2, abs=0.01)
+    u, s = v[0] - c[0], v[1] - c[1]
+    Y = P["Y_uv"] * abs(u) * s + P["Y_vv"] * abs(s) * s
+    assert Y > 4.0
+    assert ap._side_told == pytest.approx(Y, rel=1e-9)
+    # ... and the acceleration the observer integrates over the period carries it (east)
+    a_east_thrust = ap._cf_input[0][1]
+    assert ap.a_applied[1] - a_east_thrust == pytest.approx(Y / MODEL.m_axis[1], rel=1e-9)
+
+
+def test_in_transit_no_side_force_is_told_and_without_a_fix_data_sheet_there_is_no_filter():
+    ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"),
+                   Path([[0.0, 0.0, 10.0], [50.0, 0.0, 10.0]], speed=1.0),
+                   np.random.default_rng(0), fixes=FIXES)
+    ap.step(0.0, readings())
+    ap.current_filter.x[4:6] = (0.0, 0.2)
+    for k in range(1, 20):
+        ap.step(k * DT, readings(pos=(k * DT, 0.0, 10.0)))
+        assert ap._side_told == 0.0
+    assert pilot().current_filter is None

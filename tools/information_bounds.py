@@ -26,6 +26,8 @@ plant's truth in place of its estimates, on the campaign's station-keeping rows 
                 weighted by 1 - w, the guidance's flight weight (in flight, telling it made the
                 yaw depart at 0.5 m/s; history 23).
 
+Since history 25 the shipped autopilot has the current filter and tells its observer the side
+force itself; the told_force variants switch it off and measure the loop of history 22 and 23.
 A row that a variant does not improve is not bounded by that estimate. Each run is the
 campaign's (`auv-mj campaign` metric: rms after settling, or over the second half of a run that
 never settles). docs/control.md, history 20 and 22, has the tables and what they show.
@@ -108,6 +110,10 @@ def _install() -> None:
     step = autopilot.Autopilot.step
 
     def pilot_step(self, t, readings, stamps=None, nav=None):
+        if _MODE["variant"].startswith("told_force"):
+            # (these variants tell the observer the side force themselves: the loop without the
+            # shipped current filter, as measured in history 22 and 23)
+            self.current_filter = None
         if _MODE["variant"] != "told_force_filter":
             return step(self, t, readings, stamps, nav)
         f = _MODE.get("filter")
@@ -134,11 +140,8 @@ def _install() -> None:
 
 
 def _side_force(m, u: float, v: float, w: float, q: float, r: float, rudder: float) -> float:
-    """The nominal hull force across the hull (N, body y) at the velocity through the water
-    (u, v, w), the rates q, r and the rudder angle: lift, cross-flow drag, the rotation's force
-    (NominalModel.rotation_force) and the rudder's."""
-    return (m.Y_uv * abs(u) * v + m.Y_vv * abs(v) * v + m.rotation_force(u, v, w, q, r)[1]
-            + m.Y_uudr * u * u * rudder)
+    """The nominal hull force across the hull (N, body y): NominalModel.side_force."""
+    return m.side_force(u, v, w, q, r, rudder)
 
 
 class CurrentFilter:

@@ -6,7 +6,12 @@ nominal model (nominal.py; `controller.model.<name>` overrides the table for it 
 1. estimation (estimation.py): per NED axis the high-gain observer extended by the lumped
    disturbance: position, velocity and disturbance acceleration d^ from the fixes and the
    acceleration the thruster applies. The hydrodynamic force M d^ gives, through the nominal
-   drag and lift, the flow relative to the hull and the current c^ (NominalModel.flow_from_force);
+   drag and lift, the flow relative to the hull and the current c^ (NominalModel.flow_from_force).
+   On fixes whose data sheet the controller has (the ideal suite), the current filter
+   (CurrentFilter: the fixes through the nominal hull) gives the current across the hull at
+   which, holding station, the observer is told the hull's side force as if it were thrust
+   (Khalil and Praly's nominal model in the extended-state observer): d^ then holds only what
+   the model leaves out;
 2. position law per axis (the paper): backstepping u = -(k1 l1^ + k2 l2^) on l1^ = p^ - p_ref,
    l2^ = v^ - v_ref, gated by the probability gain (eqs. 29-31: one Bernoulli xi for the one
    thruster; thrust exactly 0 when xi = 0 and K0 = 0), or continuous (xi = 1), or the PID
@@ -17,7 +22,8 @@ nominal model (nominal.py; `controller.model.<name>` overrides the table for it 
 5. allocation (allocation.py): fins, thrust and tilt within the thruster's limits.
 
 The observer is fed what the thruster will apply over the period (thrust lag, slew, limits,
-gating: the nominal actuator model), so saturation and gating do not wind it up. The fins stay
+gating: the nominal actuator model) and the told side force, so saturation and gating do not
+wind it up. The fins stay
 active when xi = 0 (they cost next to no energy and are not the actuator the paper gates).
 Every gain comes from design.py.
 """
@@ -35,7 +41,7 @@ from ..reference import Path, RoundedPath
 from .allocation import ActuatorCommand, TailAllocation
 from .attitude import AttitudeControl
 from .design import DesignChoices, bandwidth_scale, derive
-from .estimation import ExtendedObserver, FlowEstimate
+from .estimation import CurrentFilter, ExtendedObserver, FlowEstimate
 from .guidance import Guidance
 from .nominal import NominalModel
 from .probability_gain import ConstantP, PiecewiseLinearP, ProbabilityGain, RandomUniformP
@@ -108,6 +114,15 @@ class Autopilot:
         wz, _, wdz = g.depth_observer_poles
         self.observer = ExtendedObserver(-wo, -wd, (-wz, -wdz))
         self.flow_estimate = FlowEstimate(model, -wd, (-wo, -wo, -wd))
+        # the current from the fixes through the nominal hull, for the observer's model (on the
+        # ideal fixes, whose data sheet the controller has; the realistic suite's law runs on
+        # the navigation filter)
+        self.current_filter = None
+        if fixes is not None and fixes.get("position") is not None:
+            self.current_filter = CurrentFilter(model, g.current_q_v, g.current_q_c,
+                                                fixes["position"][1] ** 2)
+        self._cf_input = ([0.0, 0.0], 0.0, 0.0, 0.0)   # thrust accel (N, E), psi, r, rudder
+        self._side_told = 0.0             # the hull's side force told to the observer, N body y
         self.guidance = Guidance(model, c.design, g)
         self.attitude = AttitudeControl(model, c.design, g)
         self.alloc = TailAllocation(model, g, c.design.speed_floor)
@@ -165,15 +180,22 @@ class Autopilot:
         p_ref, v_ref, a_ref = ref[0].tolist(), ref[1].tolist(), ref[2].tolist()
         # 1. estimation
         first = self._t is None
+        cf = self.current_filter
         if first:                         # start on the first readings, at rest
             obs.reset((pos_xy[0], pos_xy[1], depth[0]), t=t)
             self._fresh("position", stamps, t)
             self._fresh("depth", stamps, t)
+            if cf is not None:
+                cf.reset((float(pos_xy[0]), float(pos_xy[1])))
         else:
             obs.predict(self.a_applied, t - self._t)
+            if cf is not None:
+                cf.predict(*self._cf_input, t - self._t)
             if self._fresh("position", stamps, t):
                 obs.correct(0, float(pos_xy[0]), t)
                 obs.correct(1, float(pos_xy[1]), t)
+                if cf is not None:
+                    cf.correct((float(pos_xy[0]), float(pos_xy[1])))
             if self._fresh("depth", stamps, t):
                 obs.correct(2, float(depth[0]), t)
         self._t = t
@@ -181,15 +203,26 @@ class Autopilot:
         measured_v = nav is not None and nav[1] is not None    # (a navigation filter's)
         v_hat = nav[1] if measured_v else obs.v
         phi, theta, psi = float(att[0]), float(att[1]), float(att[2])
+        q_m, r_m = float(rate[1]), float(rate[2])
         R = body_to_ned(phi, theta, psi)
         mb = self._m
         # the current and the flow along the hull, from d^ through the nominal model
-        # (in transit, across the hull only: estimation.FlowEstimate)
-        c_hat, u_r = self.flow_estimate.update(phi, theta, psi, R, v_hat, obs.d, dt,
-                                               self.guidance.moving(v_ref),
-                                               float(rate[1]), float(rate[2]), obs.scale,
-                                               self._fins, (0.0, self._told_lift))
+        # (in transit, across the hull only: estimation.FlowEstimate); the side force the
+        # observer was told over the last period is put back first
+        moving = self.guidance.moving(v_ref)
+        c_hat, u_r = self.flow_estimate.update(phi, theta, psi, R, v_hat, obs.d, dt, moving,
+                                               q_m, r_m, obs.scale, self._fins,
+                                               (self._side_told, self._told_lift))
         self.u_r = u_r
+        # holding station, the observer is told the hull's nominal side force at the filter's
+        # current as if it were thrust (its d^ then holds only what the model leaves out),
+        # faded out across the flight band: in flight, told, the loop departed (history 25)
+        self._side_told = 0.0
+        if cf is not None and not moving:
+            cn, ce = cf.current
+            ub, vb, wb = rot_t(R, [v_hat[0] - cn, v_hat[1] - ce, v_hat[2] - c_hat[2]])
+            self._side_told = (1.0 - self.guidance.w) * mdl.side_force(ub, vb, wb, q_m, r_m,
+                                                                       self._fins[0])
         # every bandwidth follows the authority the flow gives (design.py, bandwidth_scale), at
         # the reference's speed (in transit the flow speed to within the current; the estimate
         # u_r is too noisy to schedule on; holding station lambda = 1)
@@ -238,10 +271,11 @@ class Autopilot:
         # step of rate at an arc's end, which the hull cannot follow, becomes a ramp)
         track_rate = self._track_rate
         r_path = 0.0 if track_rate is None else track_rate(t, 1.0 / (lam * g.attitude_omega))
+        # (the observer told the hull's force has a velocity as sharp as a measured one)
         X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path,
-                                  measured_velocity=measured_v)
+                                  measured_velocity=measured_v or cf is not None)
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,
-                                  float(rate[1]), float(rate[2]), u_r, self.guidance.alpha_ref,
+                                  q_m, r_m, u_r, self.guidance.alpha_ref,
                                   self.guidance.r_ref, self.guidance.beta_ref)
         cmd = self.alloc.allocate(X, Z, N, M, u_r, self.guidance.w, dt)
         self._fins = (cmd.fins[0], cmd.fins[2])
@@ -255,6 +289,7 @@ class Autopilot:
         # vertical actuator: the observer is told it as the thrust; left to d^, the law's
         # -M d^ undid the lift it had asked for, a loop that rang)
         fb = list(self.alloc.mean_force(T_mean))
+        fb[1] += self._side_told
         w_f = self.guidance.w
         self._told_lift = 0.0             # (the flow estimate puts it back into d^)
         if w_f > 0.0 and self.guidance.transit:
@@ -263,7 +298,10 @@ class Autopilot:
         F_thr = rot(R, fb)
         F_thr[2] -= mdl.net_buoyancy
         b = rot_t(R, F_thr)
-        self.a_applied = rot(R, [b[0] / mb[0], b[1] / mb[1], b[2] / mb[2]])
+        self.a_applied = a = rot(R, [b[0] / mb[0], b[1] / mb[1], b[2] / mb[2]])
+        if cf is not None:                # the thrust's part, for the current filter's model
+            cp, sp, ty = math.cos(psi), math.sin(psi), self._side_told / mb[1]
+            self._cf_input = ([a[0] + sp * ty, a[1] - cp * ty], psi, r_m, self._fins[0])
         saturated = bool(clipped or (thruster_on and (
             T_cmd >= mdl.thrust_max - 1e-9 or (T_cmd <= mdl.thrust_min + 1e-9 and T_cmd < 0))))
         self.n_steps += 1

@@ -28,6 +28,8 @@ m_x dither_speed, axial allowance their ratio, both scaled with the bandwidths (
 jitter accepted is then the same fraction of the speed above u*). Crab limit: the yaw moment
 the rudders and the tail (drag-balancing thrust plus that allowance, tilted to the rim) hold
 against the Munk moment at the flow speed, at most crab_max (NominalModel.crab_limit).
+Current filter (estimation.CurrentFilter): its current wander and unmodelled-force densities
+from the observer's design density (derive, below).
 """
 
 from __future__ import annotations
@@ -114,6 +116,8 @@ class Gains:
     swing_time: float         # s: the tilt across the cone, 2 tilt_max / slew_rate
     dither_impulse: float     # N s: m_x dither_speed
     dither_force: float       # N: the axial excess allowance, dither_impulse / swing_time
+    current_q_c: float = 0.0  # m^2/s^3: the current filter's current wander (estimation.py)
+    current_q_v: float = 0.0  # m^2/s^3: the current filter's unmodelled-force density
     paper_synthesis: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
@@ -148,6 +152,13 @@ def derive(model: NominalModel, choices: DesignChoices, Cf: float, Cg: float,
     ia, ip = model.I_yaw, model.I_pitch
     ta = model.thrust_max * math.sin(model.tilt_max)
     swing = 2 * model.tilt_max / model.slew_rate
+    # the current filter's noise, from the observer's design density q_d = r_ref omega_o^6 (its
+    # poles at (q_d / r)^(1/6), REFERENCE_FIXES): the current wander that makes it through the
+    # hull's lift at the crossover speed, q_c = q_d / a^2 with a = |Y_uv| u* / m_y, and as a
+    # velocity noise at the observer's bandwidth, q_v = q_d / omega_o^2
+    rate, noise = REFERENCE_FIXES["position"]
+    q_d = noise * noise / rate * wo ** 6
+    a_lift = abs(model.Y_uv) * model.crossover_speed / model.m_axis[1]
     return Gains(
         H=H, b1=b1, b2=b2, k1=k1, k2=k2,
         law_poles=[float(p) for p in law_poles(H, b1, b2, beta)], law_omega=wp,
@@ -164,6 +175,7 @@ def derive(model: NominalModel, choices: DesignChoices, Cf: float, Cg: float,
         dither_speed=choices.dither_speed, swing_time=swing,
         dither_impulse=model.m_axis[0] * choices.dither_speed,
         dither_force=model.m_axis[0] * choices.dither_speed / swing,
+        current_q_c=q_d / (a_lift * a_lift), current_q_v=q_d / (wo * wo),
         paper_synthesis={"Cf": Cf, "Cg": Cg, "b1": b1, "b2": b2, "d20": syn.d20,
                          "d21": syn.d21, "d22": syn.d22, "beta": beta},
     )

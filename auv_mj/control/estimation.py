@@ -1,4 +1,6 @@
-"""Estimation: the paper's high-gain observer per NED axis, extended by the lumped disturbance.
+"""Estimation: the paper's high-gain observer per NED axis, extended by the lumped disturbance;
+the flow and current it implies (FlowEstimate); the current from the fixes through the nominal
+hull (CurrentFilter).
 
 Per axis the plant of eq. (5) with its unknown f2 lumped into a slowly varying acceleration d
 (current drag, hull lift, model error):
@@ -272,9 +274,10 @@ class CurrentFilter:
     nominal hull force in the yaw frame (`_hull_accel`: axial drag; across the hull lift,
     cross-flow drag, the yaw rate's and the rudder's force), q_v the density of the forces f0
     leaves out (m^2/s^3), q_c the current's wander (m^2/s^3), fixes of variance `fix_var` (m^2)
-    per axis. The Jacobian is analytic; the arithmetic is compiled (jit.py). Not yet in the
-    closed loop: `tools/information_bounds.py` (variant told_force_filter) runs it beside the
-    observer (docs/control.md history 23-25)."""
+    per axis. The Jacobian is analytic; the arithmetic is compiled (jit.py). At one heading a
+    flow across the hull and one along it can make nearly the same force (the axial drag is
+    weak): the current's direction is learnt as the heading changes. The autopilot tells its
+    observer the side force at this current (docs/control.md history 25)."""
 
     def __init__(self, model, q_v: float, q_c: float, fix_var: float):
         if not (q_v > 0 and q_c > 0 and fix_var > 0):

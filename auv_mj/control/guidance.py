@@ -84,7 +84,8 @@ class Guidance:
         control); F_ff: the part of F_ned that is
         not the law's correction (disturbance and buoyancy), N, NED; r_path: the reference's
         turn rate over ground (rad/s, `RoundedPath.track_rate`); measured_velocity: the law's
-        velocity is a navigation filter's, not the observer's.
+        velocity is a navigation filter's, or the observer's told the hull's side force (both
+        sharper than the observer's of the lumped disturbance alone).
         Returns (X, Z): the axial and (hovering) vertical force wanted of the tail, body FRD.
         The attitude targets see the force low-passed at the attitude bandwidth (the hull
         cannot follow faster); with a measured velocity, at the observer's bandwidth omega_o

@@ -139,6 +139,13 @@ class NominalModel:
         return ((m1 - m0) * v * r - (m2 - m0) * w * q, (self.Y_ur + m1) * u * r,
                 (self.Z_uq - m2) * u * q)
 
+    def side_force(self, u: float, v: float, w: float, q: float, r: float, rudder: float) -> float:
+        """The hull force across the hull (N, body y) at the velocity through the water
+        (u, v, w) (m/s, body), the rates q, r (rad/s) and the rudder angle (rad): lift
+        Y_uv |u| v, cross-flow drag Y_vv v|v|, the rotation's force and the rudder's."""
+        return (self.Y_uv * abs(u) * v + self.Y_vv * abs(v) * v
+                + self.rotation_force(u, v, w, q, r)[1] + self.Y_uudr * u * u * rudder)
+
     def flow_from_force(self, X: float, Y: float, Z: float, u: float | None = None) -> tuple:
         """Velocity through the water (u_r, v_r, w_r), body FRD, whose nominal hydrodynamic force
         is (X, Y, Z) (N, body): X = X_uu u|u|, Y = Y_uv |u| v + Y_vv v|v| (and Z alike), inverted
