@@ -60,7 +60,7 @@ def run_metrics(log, sc, *, thrust_impulse, thrust_energy, on_time, saturation_f
     duration = max(sim_time if stepped_time is None else stepped_time, 1e-12)
     points = sc["reference"]["points"]
     xte = None
-    if len(points) > 1 and len(t):
+    if len(points) > 1 and sc["reference"]["speed"] > 0 and len(t):
         # path following: while the reference moves along the polyline (after it stops, the
         # error is a station keeping one: rms_position_error_m)
         moving = t <= Path(points, sc["reference"]["speed"]).duration

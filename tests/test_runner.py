@@ -161,6 +161,12 @@ def test_run_summary_names_the_error_it_reports(tmp_path, capsys):
                             "duration=1.0", "--set", "initial.eta=[2.0,0.0,10.0,0.0,0.0,3.14159]",
                             *quiet], capsys)
     assert code == 0 and "not settled" in out and "n/a" not in out
+    # a polyline at speed 0 is station keeping (at its last point; reference.Path): no
+    # cross-track error in the metrics either (the summary line and the campaign table agree)
+    code, out, _ = run_cli(["run", "waypoints", "--out", str(tmp_path / "z"), "--set", "duration=1.0",
+                            "--set", "reference.speed=0.0", *quiet], capsys)
+    m = json.loads((tmp_path / "z" / "metrics.json").read_text())
+    assert code == 0 and "cross-track" not in out and m["rms_cross_track_error_m"] is None
 
 
 def test_scenarios_readme_documents_every_key():
