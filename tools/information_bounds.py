@@ -102,7 +102,7 @@ def _install() -> None:
                     e[i] = g * e[i] + sd * math.sqrt(1.0 - g * g) * float(rng.standard_normal())
                 cm = [cm[0] + e[0], cm[1] + e[1], cm[2]]
             u, vs, w = rot_t(R, [v[0] - cm[0], v[1] - cm[1], v[2] - cm[2]])
-            _MODE["told"] = _side_force(m, u, vs, w, q, r, fins[0])
+            _MODE["told"] = m.side_force(u, vs, w, q, r, fins[0])
             if variant == "told_force_filter" and _MODE.get("filter") is not None:
                 _MODE["told"] *= 1.0 - _MODE["filter"].pilot.guidance.w
         return c, u_r
@@ -137,11 +137,6 @@ def _install() -> None:
     estimation.FlowEstimate.update = flow_update
     allocation.TailAllocation.mean_force = told_mean_force
     autopilot.Autopilot.step = pilot_step
-
-
-def _side_force(m, u: float, v: float, w: float, q: float, r: float, rudder: float) -> float:
-    """The nominal hull force across the hull (N, body y): NominalModel.side_force."""
-    return m.side_force(u, v, w, q, r, rudder)
 
 
 class CurrentFilter:
