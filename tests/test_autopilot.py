@@ -194,3 +194,39 @@ def test_in_transit_no_side_force_is_told_and_without_a_fix_data_sheet_there_is_
         ap.step(k * DT, readings(pos=(k * DT, 0.0, 10.0)))
         assert ap._side_told == 0.0
     assert pilot().current_filter is None
+
+
+def test_holding_station_the_guidance_lies_in_the_filtered_current_not_the_force_inversion():
+    """On fixes with a data sheet the guidance gets the current filter's current and the flow
+    along the hull through it (history 26); in transit, and without the filter, the force
+    inversion's (FlowEstimate)."""
+    seen = []
+
+    def spy(ap):
+        step = ap.guidance.step
+
+        def wrapped(F, psi, theta, v_ref, c_hat, u_r, *a, **k):
+            seen.append((tuple(c_hat[:2]), u_r))
+            return step(F, psi, theta, v_ref, c_hat, u_r, *a, **k)
+        ap.guidance.step = wrapped
+        return ap
+
+    ap = spy(Autopilot(MODEL, AutopilotConfig(kind="backstepping"), Path([[0.0, 0.0, 10.0]]),
+                       np.random.default_rng(0), fixes=FIXES))
+    ap.step(0.0, readings())
+    ap.current_filter.x[4:6] = (-0.3, 0.1)     # a current from ahead of the north-facing hull
+    ap.step(DT, readings())
+    c, v = ap.current_filter.current, ap.observer.v
+    assert seen[-1][0] == pytest.approx(c, abs=0.0) and abs(c[0] + 0.3) < 0.01
+    assert seen[-1][1] == pytest.approx(abs(v[0] - c[0]), rel=1e-12)      # facing north
+    assert ap.flow_estimate.current[:2] != pytest.approx(c, abs=0.1)
+    assert ap.guidance.filtered
+    # in transit: the force inversion's
+    ap = spy(Autopilot(MODEL, AutopilotConfig(kind="backstepping"),
+                       Path([[0.0, 0.0, 10.0], [50.0, 0.0, 10.0]], speed=1.0),
+                       np.random.default_rng(0), fixes=FIXES))
+    ap.step(0.0, readings())
+    ap.current_filter.x[4:6] = (-0.3, 0.1)
+    ap.step(DT, readings(pos=(DT, 0.0, 10.0)))
+    assert seen[-1][0] == pytest.approx(ap.flow_estimate.current[:2], abs=0.0)
+    assert not ap.guidance.filtered

@@ -25,6 +25,10 @@ def _run(name, seed=None, overrides=()):
     ("station_keeping_continuous", None, ()),
     ("station_keeping_pid", None, ()),
     ("station_keeping", 12, ("current.mean=[0.5,0.0,0.0]",)),      # flight, held-out seed
+    # still water: the hull lay in a phantom current along itself until history 26
+    # (second half 1.42 and 0.92 m here before; 0.40 and 0.19 m after)
+    ("station_keeping", 3, ("current.mean=[0.0,0.0,0.0]",)),
+    ("station_keeping", 13, ("current.mean=[0.0,0.0,0.0]",)),      # held out
     # the law on the navigation filter's (USBL + DVL) estimate, in flight from astern: the yaw
     # departure of docs/control.md history 23 (5.96 and 0.94 m here before history 24)
     ("station_keeping_usbl_dvl", 3, ("current.mean=[-0.5,0.0,0.0]",)),

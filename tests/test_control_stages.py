@@ -46,6 +46,76 @@ def test_at_the_crossover_speed_a_tail_force_makes_no_net_vertical_force():
     assert MODEL.hover_heave_gain(0.0) == 1.0 and MODEL.hover_heave_gain(u) == pytest.approx(0.0, abs=1e-9)
 
 
+def test_branch_speed_is_where_the_flight_branch_at_pitch_max_matches_the_hover_branch():
+    """The steady vertical force of a held pitch, F = (L - K) theta + D theta |theta| (lift,
+    tail force holding the pitch, the pitched hull's cross-flow drag), maximised over a grid of
+    pitches in each sense within pitch_max: equal at u_c, the hover sense stronger below it, the
+    flight sense above; u_c below the linear crossover u*."""
+    tm = CHOICES.pitch_max
+    th = np.linspace(0.0, tm, 4001)
+
+    def capacities(u):
+        L, D = abs(P["Z_uw"]) * u * u, abs(P["Z_ww"]) * u * u
+        K = (P["zg"] * P["m"] * P["g"] - abs(P["M_uw"]) * u * u) / -P["x_prop"]
+        F = (L - K) * th + D * th * th
+        return float(np.max(-F)), float(F[-1])        # hover sense, flight sense at pitch_max
+
+    uc = MODEL.branch_speed(tm)
+    hover, flight = capacities(uc)
+    assert hover == pytest.approx(flight, rel=2e-3) and hover > 0.1
+    assert 0.2 < uc < MODEL.crossover_speed - 0.05          # 0.28 m/s against u* = 0.36
+    h, f = capacities(0.9 * uc)
+    assert h > f
+    h, f = capacities(1.1 * uc)
+    assert f > h
+
+
+def test_a_turn_at_rest_moves_the_hull_away_from_the_side_turned_to():
+    """A tail cross force pulse there and back at rest (the plant): the hull turns and its
+    origin moves sideways the other way; to first order, rigid body and the tail force alone, by
+    the percussion offset I_yaw / (m_y l) per rad, the same whatever the pulse's size (drag and
+    inertia scale alike). The plant's drag and the added-mass coupling make it 1.13 times that."""
+    from auv_mj import Vehicle
+    l = -P["x_prop"]
+    xc = (P["Izz"] - P["N_rdot"]) / ((P["m"] - P["Y_vdot"]) * l)
+    assert MODEL.percussion_offset == pytest.approx(xc, rel=1e-12)
+    ratios = []
+    for Y, T in ((1.0, 2.0), (0.25, 4.0)):
+        ph = Vehicle().physics(dt=0.002)
+        ph.reset([0.0, 0.0, 10.0, 0.0, 0.0, 0.0], [0.0] * 6)
+        for y in (Y, -Y):                 # starboard at the tail: the nose turns to port
+            ph.body_wrench = [0.0, y, 0.0, 0.0, 0.0, -l * y]
+            for _ in range(int(T / 0.002)):
+                ph.step()
+        eta, _ = ph.state()
+        assert eta[5] < -0.2 and eta[1] > 0.0          # turned to port, moved to starboard
+        ratios.append(eta[1] / (-xc * eta[5]))
+    assert ratios[0] == pytest.approx(ratios[1], rel=1e-2)
+    assert 1.0 < ratios[0] < 1.25
+
+
+def test_in_still_water_the_hull_turns_only_for_a_lateral_force_worth_the_turn():
+    """No current, on the current filter's estimate: the base stays while the lateral force
+    wanted is below the law's force for twice the displacement the turn makes (2 m_y k1 x_c per
+    rad off), and turns along the force above it; on the force inversion's, whenever more than
+    2 crab_max off."""
+    xc = (P["Izz"] - P["N_rdot"]) / ((P["m"] - P["Y_vdot"]) * -P["x_prop"])
+    off = 1.0                                        # the force wanted 1 rad off a north base
+    F_turn = 2.0 * (P["m"] - P["Y_vdot"]) * GAINS.k1 * xc * off
+    for scale, turns, filtered in ((0.8, False, True), (1.25, True, True), (0.8, True, False)):
+        g = Guidance(MODEL, CHOICES, GAINS)
+        g.filtered = filtered                        # (on the force inversion's c^: as before)
+        F = scale * F_turn / math.sin(off)           # its lateral part is scale * F_turn
+        Fn, Fe = F * math.cos(off), F * math.sin(off)
+        g.step((0.0, 0.0, 0.0), 0.0, 0.0, (0, 0, 0), (0.0, 0.0, 0.0), 0.0, DT)   # base north
+        for _ in range(3):
+            g.step((Fn, Fe, 0.0), 0.0, 0.0, (0, 0, 0), (0.0, 0.0, 0.0), 0.0, DT)
+        g.F_filt = [Fn, Fe, 0.0]                     # (the force as wanted, past its low pass)
+        g.step((Fn, Fe, 0.0), 0.0, 0.0, (0, 0, 0), (0.0, 0.0, 0.0), 0.0, DT)
+        assert (abs(wrap_scalar(g.psi_base - off)) < 1e-9) is turns, (scale, filtered, g.psi_base)
+        assert turns or g.psi_base == 0.0
+
+
 @pytest.mark.parametrize("u, v, w", [(0.2, 0.03, -0.01), (1.0, -0.1, 0.05), (-0.3, 0.02, 0.0)])
 def test_flow_from_force_inverts_the_nominal_drag_and_lift(u, v, w):
     X = P["X_uu"] * u * abs(u)

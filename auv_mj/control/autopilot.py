@@ -213,6 +213,15 @@ class Autopilot:
         c_hat, u_r = self.flow_estimate.update(phi, theta, psi, R, v_hat, obs.d, dt, moving,
                                                q_m, r_m, obs.scale, self._fins,
                                                (self._side_told, self._told_lift))
+        # holding station on those fixes, the current and the flow along the hull are the
+        # filter's: nearer the plant's than the force inversion's on every row (along the hull
+        # 0.026-0.035 m/s against 0.036-0.151; history 26), whose along-hull part is not
+        # observable at rest and read a phantom current of 0.2-0.3 m/s in still water
+        self.guidance.filtered = filtered = cf is not None and not moving
+        if filtered:
+            cn, ce = cf.current
+            c_hat = (cn, ce, c_hat[2])
+            u_r = abs(rot_t(R, [v_hat[0] - cn, v_hat[1] - ce, v_hat[2] - c_hat[2]])[0])
         self.u_r = u_r
         # holding station, the observer is told the hull's nominal side force at the filter's
         # current as if it were thrust (its d^ then holds only what the model leaves out),

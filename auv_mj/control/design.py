@@ -82,8 +82,10 @@ class DesignChoices:
                              "forward and reverse thrust (allocation.py); holding station, and "
                              "scaled with the bandwidths above the crossover speed (the same "
                              "fraction of the speed)", "m/s", min=1e-4, max=1.0)
-    flight_band: float = _f(0.2, "the hover-to-flight blend spans the crossover flow speed "
-                            "u* +- this fraction of it", "1", min=0.01, max=0.99)
+    flight_band: float = _f(0.2, "the hover-to-flight blend spans u_c +- this fraction of it, "
+                            "u_c the flow speed at which a pitch held at pitch_max makes as much "
+                            "vertical force as hovering (NominalModel.branch_speed, 0.28 m/s)",
+                            "1", min=0.01, max=0.99)
     speed_floor: float = _f(0.1, "flow speed assumed at least when sizing crab and fin angles; "
                             "below it the base heading is held", "m/s", min=1e-3)
 

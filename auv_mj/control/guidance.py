@@ -8,8 +8,11 @@ own lift does the rest:
 * Base heading, holding station: into the current c^ estimated from the observer's disturbance;
   in still water (no flow to lie in) along the force wanted, either way along the hull with a
   reversible propeller. It is re-aimed only when more than 2 crab_max off (a current from
-  astern or abeam); otherwise, with a flow, it absorbs the crab at the disturbance estimate's
-  rate and settles where the hull makes the mean lateral force wanted.
+  astern or abeam), in still water (on the current filter's estimate, `filtered`) only when the
+  lateral force wanted exceeds the law's force for the displacement the turn itself makes
+  (2 x_c per rad, NominalModel.percussion_offset);
+  otherwise, with a flow, it absorbs the crab at the disturbance estimate's rate and settles
+  where the hull makes the mean lateral force wanted.
 * Crab: the lateral part of the wanted force, relative to the base, is made by yawing the hull
   beta off the flow: side force crab_gain(u_r) beta (hull lift plus the tail force holding the
   Munk moment, NominalModel.crab_gain), beta within what the yaw actuators hold against the
@@ -29,7 +32,10 @@ own lift does the rest:
   tail force is eaten by the lift of the pitch it makes, so the pitch target makes the vertical
   force instead: the angle of attack -Z / flight_heave_gain(u_r), on top of the flight path
   angle through the water (descending along the hull makes no lift). Weight w of flight: 0 below
-  (1 - flight_band) u*, 1 above (1 + flight_band) u*.
+  (1 - flight_band) u_c, 1 above (1 + flight_band) u_c, u_c the speed at which the flight
+  branch at pitch_max makes as much vertical force as the hover branch
+  (NominalModel.branch_speed, 0.28 m/s), on the current filter's flow speed; on the force
+  inversion's, which reads high, about the linear crossover u* (0.36 m/s) as before.
 """
 
 from __future__ import annotations
@@ -58,11 +64,21 @@ class Guidance:
         self._kappa = model.turn_curvature()
         # below this horizontal force (the drag at speed_floor) its direction is noise
         self._F_floor = abs(model.X_uu) * choices.speed_floor ** 2
-        u_star = model.crossover_speed
-        self._band = ((1.0 - choices.flight_band) * u_star, (1.0 + choices.flight_band) * u_star)
+        # centred where the flight branch at pitch_max gives as much as the hover branch, on a
+        # flow speed from the current filter; on the force inversion's, which reads high, at
+        # the linear crossover u* (docs/control.md history 26: u_c measured worse there)
+        fb = choices.flight_band
+        u_c, u_star = model.branch_speed(choices.pitch_max), model.crossover_speed
+        self._bands = {True: ((1.0 - fb) * u_c, (1.0 + fb) * u_c),
+                       False: ((1.0 - fb) * u_star, (1.0 + fb) * u_star)}
+        self.filtered = False              # c^ and u_r are the current filter's (autopilot)
+        # a turn at rest by dpsi moves the centre of gravity x_c dpsi away from the side turned
+        # to, and leaves about as much again of sway (docs/control.md history 26): the law's
+        # force for twice that displacement, per rad of the turn
+        self._turn_cost = 2.0 * model.m_axis[1] * gains.k1 * model.percussion_offset
 
     def flight_weight(self, u_r: float) -> float:
-        lo, hi = self._band
+        lo, hi = self._bands[self.filtered]
         return min(1.0, max(0.0, (u_r - lo) / (hi - lo)))
 
     def moving(self, v_ref) -> bool:
@@ -119,9 +135,13 @@ class Guidance:
                 vn, ve = -vn, -ve
         if aim:
             # the current estimate lags the current's turns (it is as slow as d^): it only
-            # re-aims a base that is far off (facing downstream or abeam; a path corner)
+            # re-aims a base that is far off (facing downstream or abeam; a path corner); in
+            # still water only when the lateral force wanted is worth the turn: the turn itself
+            # displaces the hull (percussion_offset), so a small lateral error waits
             off = wrap_scalar(math.atan2(ve, vn) - self.psi_base)
-            if abs(off) > 2.0 * c.crab_max:
+            if abs(off) > 2.0 * c.crab_max and (flow or not self.filtered or abs(
+                    Fe * math.cos(self.psi_base) - Fn * math.sin(self.psi_base))
+                    > self.scale ** 2 * self._turn_cost * abs(off)):
                 self.psi_base = wrap_scalar(self.psi_base + off)
         # ... and otherwise the base absorbs the crab at the disturbance estimate's rate: it
         # settles where the hull makes the lateral force wanted on average (the flow direction

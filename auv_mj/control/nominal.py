@@ -70,6 +70,33 @@ class NominalModel:
         acts directly (hover); above it the hull's pitch makes the vertical force (flight)."""
         return math.sqrt(self.righting / (abs(self.Z_uw) * self.lever + abs(self.M_uw)))
 
+    def branch_speed(self, pitch_max: float) -> float:
+        """Flow speed u_c (m/s, below u*) at which a held pitch makes as much steady vertical force
+        in the flight sense as in the hover sense, within pitch_max. The force of a held pitch is
+        F(theta) = (L - K) theta + D theta |theta|, L = |Z_uw| u^2, D = |Z_ww| u^2 (the pitched
+        hull's cross-flow drag), K = (z_g W - |M_uw| u^2) / l; below u* (K > L) the hover branch
+        gives at most (K - L)^2 / (4 D) (or its value at pitch_max), the flight branch
+        D pitch_max^2 - (K - L) pitch_max (docs/control.md, the vertical near u*). 0.28 m/s for
+        REMUS at 0.4 rad: the hover/flight blend is centred here."""
+        def excess(u):
+            u2 = u * u
+            k = (self.righting - abs(self.M_uw) * u2) / self.lever - abs(self.Z_uw) * u2
+            d = abs(self.Z_ww) * u2
+            t = min(pitch_max, k / (2.0 * d))
+            return (d * pitch_max - k) * pitch_max - (k - d * t) * t
+        lo, hi = 1e-6, self.crossover_speed
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if excess(mid) < 0 else (lo, mid)
+        return 0.5 * (lo + hi)
+
+    @property
+    def percussion_offset(self) -> float:
+        """How far ahead of the centre of gravity the centre of percussion of a tail cross force
+        lies, I_yaw / (m_y l) (m): the point a turn made by the tail does not move. At rest a turn
+        by dpsi moves the centre of gravity by this times dpsi, away from the side turned to."""
+        return self.I_yaw / (self.m_axis[1] * self.lever)
+
     def hover_heave_gain(self, u: float) -> float:
         """Net steady vertical force per newton of tail vertical force at flow speed u (1 at
         rest, 0 at the crossover speed, negative above it)."""
