@@ -5,7 +5,8 @@ The bounds are regression bounds for the tilt-cone loop of issue 9, set from the
 the bound is the target; where it is not (weak currents, transit corners: docs/control.md) the
 bound says what the loop holds today and the README says that the target is not met. Every
 test fails for a controller that does nothing: the 0.2 m/s current carries a drifting vehicle
-60 m in 300 s, and the moving reference leaves it behind at once."""
+60 m in 300 s, the still-water wander 3-5 m (second half, seeds 3 and 13), and the moving
+reference leaves it behind at once."""
 
 import numpy as np
 import pytest

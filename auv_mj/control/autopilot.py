@@ -217,21 +217,19 @@ class Autopilot:
         # filter's: nearer the plant's than the force inversion's on every row (along the hull
         # 0.026-0.035 m/s against 0.036-0.151; history 26), whose along-hull part is not
         # observable at rest and read a phantom current of 0.2-0.3 m/s in still water
+        # ... and the observer is told the hull's nominal side force at that current as if it
+        # were thrust (its d^ then holds only what the model leaves out), faded out across the
+        # flight band: in flight, told, the loop departed (history 25)
         self.guidance.filtered = filtered = cf is not None and not moving
+        self._side_told = 0.0
         if filtered:
             cn, ce = cf.current
             c_hat = (cn, ce, c_hat[2])
-            u_r = abs(rot_t(R, [v_hat[0] - cn, v_hat[1] - ce, v_hat[2] - c_hat[2]])[0])
-        self.u_r = u_r
-        # holding station, the observer is told the hull's nominal side force at the filter's
-        # current as if it were thrust (its d^ then holds only what the model leaves out),
-        # faded out across the flight band: in flight, told, the loop departed (history 25)
-        self._side_told = 0.0
-        if cf is not None and not moving:
-            cn, ce = cf.current
             ub, vb, wb = rot_t(R, [v_hat[0] - cn, v_hat[1] - ce, v_hat[2] - c_hat[2]])
+            u_r = abs(ub)
             self._side_told = (1.0 - self.guidance.w) * mdl.side_force(ub, vb, wb, q_m, r_m,
                                                                        self._fins[0])
+        self.u_r = u_r
         # every bandwidth follows the authority the flow gives (design.py, bandwidth_scale), at
         # the reference's speed (in transit the flow speed to within the current; the estimate
         # u_r is too noisy to schedule on; holding station lambda = 1)

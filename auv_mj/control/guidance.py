@@ -139,10 +139,10 @@ class Guidance:
             # still water only when the lateral force wanted is worth the turn: the turn itself
             # displaces the hull (percussion_offset), so a small lateral error waits
             off = wrap_scalar(math.atan2(ve, vn) - self.psi_base)
-            if abs(off) > 2.0 * c.crab_max and (flow or not self.filtered or abs(
-                    Fe * math.cos(self.psi_base) - Fn * math.sin(self.psi_base))
-                    > self.scale ** 2 * self._turn_cost * abs(off)):
-                self.psi_base = wrap_scalar(self.psi_base + off)
+            if abs(off) > 2.0 * c.crab_max:
+                lateral = abs(Fe * math.cos(self.psi_base) - Fn * math.sin(self.psi_base))
+                if flow or not self.filtered or lateral > self.scale ** 2 * self._turn_cost * abs(off):
+                    self.psi_base = wrap_scalar(self.psi_base + off)
         # ... and otherwise the base absorbs the crab at the disturbance estimate's rate: it
         # settles where the hull makes the lateral force wanted on average (the flow direction
         # less the mean crab), and the crab is left for the corrections
