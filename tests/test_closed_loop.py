@@ -95,3 +95,20 @@ def test_station_keeping_on_1_hz_fixes_with_the_observer_matched_to_them():
     m = r.metrics
     assert m["diverged"] is None
     assert m["settled"] and m["rms_position_error_m"] < 0.4, m
+
+
+@pytest.mark.parametrize("seed", [7, 15])                          # seeds 1-8, held out
+def test_depth_is_held_in_flight_with_the_pitch_integral(seed):
+    """At 0.5 m/s the pitch makes the vertical force (flight), and the tail delivers the pitch
+    moment only part of the time: on PD alone the hull held a pitch short of its target and the
+    depth wandered (second half 0.169 and 0.195 m rms on these seeds; 0.05-0.20 on seeds 1-8
+    and 11-18, 0.104 mean). With the pitch integral of docs/control.md history 27: 0.094 and
+    0.107 m (0.03-0.11, mean 0.062, lower on each of the 16 seeds). A vehicle left to drift
+    leaves the point at once."""
+    r = _run("station_keeping", seed, ("current.mean=[0.5,0.0,0.0]",))
+    m = r.metrics
+    assert m["diverged"] is None
+    t = r.column("t")
+    ez = (r.column("z") - r.column("z_ref"))[t >= t[-1] / 2]
+    assert np.sqrt(np.mean(ez ** 2)) < 0.13
+    assert m["rms_position_error_second_half_m"] < 0.5, m

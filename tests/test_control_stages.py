@@ -201,21 +201,51 @@ def test_gains_follow_the_nominal_model_not_a_fixed_table():
 
 # --- attitude -------------------------------------------------------------------------------
 @pytest.mark.parametrize("u", [0.0, 0.3, 0.8])
-def test_pitch_loop_has_the_designed_frequency_and_damping_on_the_nominal_axis(u):
-    """Linear closed loop I theta'' = -k(u) theta + M(theta, q) from a small offset: its poles,
-    fitted from the response, are omega_a and zeta."""
+def test_pitch_loop_has_the_designed_poles_on_the_nominal_axis(u):
+    """Linear closed loop I theta'' = -k(u) theta + M(theta, q, integral): its coefficients,
+    probed, give the characteristic polynomial I s^3 + kd s^2 + (kp + k) s + ki, whose roots are
+    the pair at omega_a, zeta and the integral's real pole at the disturbance pole."""
     att = AttitudeControl(MODEL, CHOICES, GAINS)
     I = MODEL.I_pitch
     k = MODEL.righting - abs(MODEL.M_uw) * u * u
-    # the loop's linear coefficients from two small probes
     M0 = att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u)[1]
     kp = -(att.step(0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, u)[1] - M0) / 1e-4
     kd = -(att.step(0.0, 0.0, 0.0, 0.0, 1e-4, 0.0, u)[1] - M0) / 1e-4
-    wn = math.sqrt((kp + k) / I)
-    zeta = kd / (2 * I * wn)
-    if GAINS.attitude_omega ** 2 * I > k:          # the hydrostatic stiffness is not wasted
-        assert wn == pytest.approx(GAINS.attitude_omega, rel=1e-3)
-        assert zeta == pytest.approx(CHOICES.attitude_damping, rel=1e-3)
+    att.step(0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, u, dt=1.0)          # integral of -1e-4 rad over 1 s
+    ki = -(att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u)[1] - M0) / 1e-4
+    wa, zeta = GAINS.attitude_omega, CHOICES.attitude_damping
+    wi = CHOICES.disturbance_ratio * CHOICES.position_bandwidth
+    if wa * (wa + 2 * zeta * wi) * I > k:          # the hydrostatic stiffness is not wasted
+        got = np.sort_complex(np.roots([I, kd, kp + k, ki]))
+        want = np.sort_complex(np.roots(np.polymul([1.0, 2 * zeta * wa, wa * wa], [1.0, wi])))
+        assert got == pytest.approx(want, rel=1e-6)
+
+
+def test_pitch_integral_removes_the_offset_of_a_moment_delivered_in_part():
+    """The nominal pitch axis at 0.35 m/s whose tail delivers only 70 % of the moment asked
+    (the probability gain's off periods and the alternation's swings, measured in closed loop):
+    on PD alone it settles well short of the target (0.16 of 0.33 rad in the closed loop,
+    history 27); with the integral at the target. Hovering (w = 0) the integral relaxes."""
+    u, dt, target = 0.35, 0.01, -0.33
+    I = MODEL.I_pitch
+    k = MODEL.righting - abs(MODEL.M_uw) * u * u
+
+    def settle(integrate):
+        att = AttitudeControl(MODEL, CHOICES, GAINS)
+        theta = q = 0.0
+        for _ in range(int(120.0 / dt)):
+            M = att.step(0.0, target, 0.0, theta, q, 0.0, u, dt=dt if integrate else 0.0)[1]
+            q += dt * (0.7 * M - k * math.sin(theta)) / I
+            theta += dt * q
+        return theta, att
+    theta_pd, _ = settle(False)
+    theta_pid, att = settle(True)
+    assert abs(theta_pd - target) > 0.05
+    assert theta_pid == pytest.approx(target, abs=1e-3)
+    held = att.pitch_integral
+    for _ in range(int(30.0 / dt)):                       # hovering: 6 time constants of 1/wi
+        att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1, w=0.0, dt=dt)
+    assert abs(att.pitch_integral) < 0.01 * abs(held)
 
 
 def test_yaw_loop_turns_toward_the_target_and_damps_the_rate():

@@ -281,9 +281,12 @@ class Autopilot:
         # (the observer told the hull's force has a velocity as sharp as a measured one)
         X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path,
                                   measured_velocity=measured_v or cf is not None)
+        # (the pitch integral holding station on the filter's flow speed only: attitude.py)
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,
                                   q_m, r_m, u_r, self.guidance.alpha_ref,
-                                  self.guidance.r_ref, self.guidance.beta_ref)
+                                  self.guidance.r_ref, self.guidance.beta_ref,
+                                  self.guidance.w if filtered and not self.guidance.transit else None,
+                                  dt)
         cmd = self.alloc.allocate(X, Z, N, M, u_r, self.guidance.w, dt)
         self._fins = (cmd.fins[0], cmd.fins[2])
         if not thruster_on:

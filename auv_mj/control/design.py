@@ -16,6 +16,10 @@ of the observer's triple integrator (p, v, d with d driven by white noise of den
 poles at (q / r)^(1/6). Never faster than chosen: the loops it feeds were sized for that.
 Attitude: natural frequency attitude_ratio * omega_p (inner loop faster than the position loop
 it serves), damping ratio attitude_damping, on the nominal inertia including added inertia.
+Holding station pitch has integral action besides, a real pole at the observer's disturbance
+pole disturbance_ratio * omega_p (the moment the actuators do not deliver, estimated at the
+bandwidth the force's is): closed loop (s^2 + 2 zeta w_a s + w_a^2)(s + w_i), so
+kp = I w_a (w_a + 2 zeta w_i) - k(u), kd = I (2 zeta w_a + w_i), ki = I w_a^2 w_i.
 Bandwidth schedule: the bandwidths above hold up to the crossover flow speed u*
 (NominalModel.crossover_speed), where the hull's lift takes over the lateral and vertical
 forces; above it that authority grows as u^2 while a loop at bandwidth omega demands
@@ -110,8 +114,10 @@ class Gains:
     attitude_omega: float
     yaw_kp0: float            # N m/rad at rest (grows with the Munk stiffness |N_uv| u^2)
     yaw_kd: float             # N m s/rad
-    pitch_kp0: float
-    pitch_kd: float
+    pitch_kp0: float          # N m/rad at rest, the PD pair (in transit)
+    pitch_kd: float           # N m s/rad, the PD pair
+    pitch_ki: float           # N m/(rad s): holding station, with the integral's pole
+    pitch_omega_i: float      # rad/s: the integral's pole (the disturbance pole)
     crossover_speed: float    # m/s
     hover_heave_max: float    # N
     dither_speed: float       # m/s
@@ -171,7 +177,8 @@ def derive(model: NominalModel, choices: DesignChoices, Cf: float, Cg: float,
         attitude_omega=wa,
         yaw_kp0=ia * wa * wa, yaw_kd=2 * choices.attitude_damping * ia * wa,
         pitch_kp0=max(0.0, ip * wa * wa - model.righting),
-        pitch_kd=2 * choices.attitude_damping * ip * wa,
+        pitch_kd=2 * choices.attitude_damping * ip * wa, pitch_ki=ip * wa * wa * wd,
+        pitch_omega_i=wd,
         crossover_speed=model.crossover_speed,
         hover_heave_max=model.righting * math.sin(choices.pitch_max) / model.lever,
         dither_speed=choices.dither_speed, swing_time=swing,
