@@ -200,52 +200,77 @@ def test_gains_follow_the_nominal_model_not_a_fixed_table():
 
 
 # --- attitude -------------------------------------------------------------------------------
-@pytest.mark.parametrize("u", [0.0, 0.3, 0.8])
-def test_pitch_loop_has_the_designed_poles_on_the_nominal_axis(u):
-    """Linear closed loop I theta'' = -k(u) theta + M(theta, q, integral): its coefficients,
-    probed, give the characteristic polynomial I s^3 + kd s^2 + (kp + k) s + ki, whose roots are
-    the pair at omega_a, zeta and the integral's real pole at the disturbance pole."""
-    att = AttitudeControl(MODEL, CHOICES, GAINS)
+def _pitch_poly(att, u, w):
+    """The pitch loop's closed-loop polynomial on the nominal axis I theta'' = -k(u) theta + M,
+    from its probed coefficients: I s^3 + kd s^2 + (kp + k) s + ki (the PD pair: ki = 0)."""
     I = MODEL.I_pitch
     k = MODEL.righting - abs(MODEL.M_uw) * u * u
-    M0 = att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u)[1]
-    kp = -(att.step(0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, u)[1] - M0) / 1e-4
-    kd = -(att.step(0.0, 0.0, 0.0, 0.0, 1e-4, 0.0, u)[1] - M0) / 1e-4
-    att.step(0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, u, dt=1.0)          # integral of -1e-4 rad over 1 s
-    ki = -(att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u)[1] - M0) / 1e-4
+    M0 = att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u, w=w)[1]
+    kp = -(att.step(0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, u, w=w)[1] - M0) / 1e-4
+    kd = -(att.step(0.0, 0.0, 0.0, 0.0, 1e-4, 0.0, u, w=w)[1] - M0) / 1e-4
+    ki = 0.0
+    if w is not None:
+        att.step(0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, u, w=w, dt=1.0)    # -1e-4 rad over 1 s
+        ki = -(att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u, w=w)[1] - M0) / 1e-4
+    return [I, kd, kp + k, ki], k
+
+
+@pytest.mark.parametrize("u", [0.0, 0.3, 0.8])
+def test_pitch_pd_pair_has_the_designed_frequency_and_damping(u):
+    """The PD pair (in transit, and without the current filter): its poles are omega_a, zeta."""
+    att = AttitudeControl(MODEL, CHOICES, GAINS)
+    (I, kd, kk, _), k = _pitch_poly(att, u, None)
     wa, zeta = GAINS.attitude_omega, CHOICES.attitude_damping
-    wi = CHOICES.disturbance_ratio * CHOICES.position_bandwidth
-    if wa * (wa + 2 * zeta * wi) * I > k:          # the hydrostatic stiffness is not wasted
-        got = np.sort_complex(np.roots([I, kd, kp + k, ki]))
-        want = np.sort_complex(np.roots(np.polymul([1.0, 2 * zeta * wa, wa * wa], [1.0, wi])))
-        assert got == pytest.approx(want, rel=1e-6)
+    if wa * wa * I > k:                            # the hydrostatic stiffness is not wasted
+        assert math.sqrt(kk / I) == pytest.approx(wa, rel=1e-3)
+        assert kd / (2 * I * wa) == pytest.approx(zeta, rel=1e-3)
+
+
+@pytest.mark.parametrize("u, scale", [(0.3, 1.0), (0.5, 1.0), (0.8, 1.0), (1.0, 2.0)])
+def test_pitch_loop_with_the_integral_has_the_designed_poles(u, scale):
+    """With the integral, the roots are the pair at omega_a, zeta and a real pole at the
+    designed disturbance pole, all times the bandwidth schedule's factor."""
+    att = AttitudeControl(MODEL, CHOICES, GAINS)
+    att.scale = scale
+    coeffs, _ = _pitch_poly(att, u, 1.0)
+    wa, zeta = scale * GAINS.attitude_omega, CHOICES.attitude_damping
+    wi = scale * CHOICES.disturbance_ratio * CHOICES.position_bandwidth
+    got = np.sort_complex(np.roots(coeffs))
+    want = np.sort_complex(np.roots(np.polymul([1.0, 2 * zeta * wa, wa * wa], [1.0, wi])))
+    assert got == pytest.approx(want, rel=1e-6)
 
 
 def test_pitch_integral_removes_the_offset_of_a_moment_delivered_in_part():
     """The nominal pitch axis at 0.35 m/s whose tail delivers only 70 % of the moment asked
-    (the probability gain's off periods and the alternation's swings, measured in closed loop):
-    on PD alone it settles well short of the target (0.16 of 0.33 rad in the closed loop,
-    history 27); with the integral at the target. Hovering (w = 0) the integral relaxes."""
+    (the probability gain's off periods and the alternation's swings): on the PD pair it settles
+    short of the target (-0.23 of -0.33 rad), with the integral at it. In the blend (w = 0.5)
+    the integral leaks at (1 - w) omega_i and removes part of the offset; hovering (w = 0) it
+    relaxes at its pole, omega_i."""
     u, dt, target = 0.35, 0.01, -0.33
     I = MODEL.I_pitch
     k = MODEL.righting - abs(MODEL.M_uw) * u * u
 
-    def settle(integrate):
+    def settle(w, integrate=True):
         att = AttitudeControl(MODEL, CHOICES, GAINS)
         theta = q = 0.0
         for _ in range(int(120.0 / dt)):
-            M = att.step(0.0, target, 0.0, theta, q, 0.0, u, dt=dt if integrate else 0.0)[1]
+            M = att.step(0.0, target, 0.0, theta, q, 0.0, u, w=w, dt=dt if integrate else 0.0)[1]
             q += dt * (0.7 * M - k * math.sin(theta)) / I
             theta += dt * q
         return theta, att
-    theta_pd, _ = settle(False)
-    theta_pid, att = settle(True)
+    theta_pd, _ = settle(None)
     assert abs(theta_pd - target) > 0.05
-    assert theta_pid == pytest.approx(target, abs=1e-3)
+    theta_half, _ = settle(0.5)
+    assert 0.1 * abs(theta_pd - target) < abs(theta_half - target) < 0.7 * abs(theta_pd - target)
+    theta_i, att = settle(1.0)
+    assert theta_i == pytest.approx(target, abs=1e-3)
     held = att.pitch_integral
-    for _ in range(int(30.0 / dt)):                       # hovering: 6 time constants of 1/wi
+    wi = CHOICES.disturbance_ratio * CHOICES.position_bandwidth
+    n = int(5.0 / dt)
+    for _ in range(n):                                   # hovering, at the target: no error
         att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1, w=0.0, dt=dt)
-    assert abs(att.pitch_integral) < 0.01 * abs(held)
+    # i' = -omega_i i, in the loop's forward-Euler steps
+    assert att.pitch_integral == pytest.approx(held * (1.0 - wi * dt) ** n, rel=1e-9)
 
 
 def test_yaw_loop_turns_toward_the_target_and_damps_the_rate():

@@ -3,21 +3,19 @@
 Each is a PD on the measured angle and rate that places the closed loop of the nominal axis,
 I theta'' = -k(u) theta + M, at natural frequency omega_a with damping zeta (design.py):
 the hydrodynamic stiffness k(u) at the estimated flow speed u is compensated in the
-proportional gain, and its value at the target fed forward.
+proportional gain (not below zero), and its value at the target fed forward.
 
     pitch: k = z_g W - |M_uw| u^2     (righting less the Munk moment; negative in fast flow)
     yaw:   k = -|N_uv| u^2            (the Munk moment turns the hull broadside to the flow)
 
-Pitch adds integral action (a third real pole at the disturbance pole, design.py): holding
-station the tail delivers the pitch moment only part of the time (the probability gain's
-thruster-off periods, the alternation's swings), and on PD alone the hull then held a pitch well
-short of the one the flight's vertical force needs (0.16 of 0.33 rad at 0.35 m/s; history 27).
-The integral runs while the tail holds the pitch (the flight weight w; hovering the tail makes
-the vertical force and the pitch is its by-product) and relaxes at its own pole otherwise. The
-autopilot uses it holding station on the current filter's flow speed only (history 27): in
-transit it cost the glide path 12 %, and on the force inversion's flow speed (the realistic
-suite), whose flight weight is up to 1 while hovering in still water, it lost two of sixteen
-runs at 0.5 m/s. Elsewhere the pitch loop is the PD pair alone (w None).
+Pitch may add integral action, a third real pole at the designed disturbance pole (design.py):
+the tail delivers the pitch moment only part of the time (the probability gain's thruster-off
+periods, the alternation's swings), and on the PD pair alone a moment short by a fraction holds
+the pitch off its target. The integral runs while the tail holds the pitch (the flight weight
+w; hovering, the tail makes the vertical force and the pitch is its by-product) and relaxes at
+its own pole otherwise. The autopilot uses it holding station on the current filter's flow
+speed; in transit and on the force inversion's flow speed it keeps the PD pair (w None), where
+the integral measured worse (docs/control.md history 27).
 
 Roll is left to the righting moment (CG below CB).
 """
@@ -39,13 +37,14 @@ class AttitudeControl:
 
     def step(self, psi_ref: float, theta_ref: float, psi: float, theta: float, q: float,
              r: float, u: float, alpha_ref: float = None, r_ref: float = 0.0,
-             beta_ref: float = 0.0, w: float | None = 1.0, dt: float = 0.0) -> tuple[float, float]:
+             beta_ref: float = 0.0, w: float | None = None,
+             dt: float = 0.0) -> tuple[float, float]:
         """(N, M): yaw and pitch moment wanted (N m, body FRD) at flow speed u (m/s); the Munk
         moment fed forward at the angle of attack alpha_ref (default: theta_ref, a flow that is
         horizontal); r_ref, beta_ref: the yaw rate and sideslip targets (rad/s, rad; a steady
         turn's, in transit), whose moments (yaw damping, Munk) are fed forward; w: the flight
-        weight, the pitch integral's share (None: the PD pair alone, in transit); dt: the period
-        it integrates over (0: none)."""
+        weight, the pitch integral's share (None: the PD pair alone); dt: the period it
+        integrates over (0: none)."""
         if alpha_ref is None:
             alpha_ref = theta_ref
         m, g, s = self.m, self.g, self.scale
@@ -60,7 +59,8 @@ class AttitudeControl:
         k_pitch = m.righting - abs(m.M_uw) * uu
         if w is None:                     # the PD pair alone
             self.pitch_integral = 0.0
-            return N, (max(0.0, m.I_pitch * wa * wa - k_pitch) * (theta_ref - theta) - s * g.pitch_kd * q
+            return N, (max(0.0, m.I_pitch * wa * wa - k_pitch) * (theta_ref - theta)
+                       - s * g.pitch_kd * q
                        + m.righting * math.sin(theta_ref) - abs(m.M_uw) * uu * alpha_ref)
         # the pair and the integral's pole: (s^2 + 2 zeta wa s + wa^2)(s + wi)
         wi = s * g.pitch_omega_i
@@ -69,5 +69,6 @@ class AttitudeControl:
         self.pitch_integral = ig + dt * (w * e - (1.0 - w) * wi * ig)
         kp = m.I_pitch * wa * (wa + 2.0 * self.c.attitude_damping * wi) - k_pitch
         M = (max(0.0, kp) * e - s * (g.pitch_kd + m.I_pitch * g.pitch_omega_i) * q
-             + s ** 3 * g.pitch_ki * ig + m.righting * math.sin(theta_ref) - abs(m.M_uw) * uu * alpha_ref)
+             + s ** 3 * g.pitch_ki * ig
+             + m.righting * math.sin(theta_ref) - abs(m.M_uw) * uu * alpha_ref)
         return N, M

@@ -285,8 +285,7 @@ class Autopilot:
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,
                                   q_m, r_m, u_r, self.guidance.alpha_ref,
                                   self.guidance.r_ref, self.guidance.beta_ref,
-                                  self.guidance.w if filtered and not self.guidance.transit else None,
-                                  dt)
+                                  self.guidance.w if filtered else None, dt)
         cmd = self.alloc.allocate(X, Z, N, M, u_r, self.guidance.w, dt)
         self._fins = (cmd.fins[0], cmd.fins[2])
         if not thruster_on:

@@ -16,10 +16,12 @@ of the observer's triple integrator (p, v, d with d driven by white noise of den
 poles at (q / r)^(1/6). Never faster than chosen: the loops it feeds were sized for that.
 Attitude: natural frequency attitude_ratio * omega_p (inner loop faster than the position loop
 it serves), damping ratio attitude_damping, on the nominal inertia including added inertia.
-Holding station pitch has integral action besides, a real pole at the observer's disturbance
-pole disturbance_ratio * omega_p (the moment the actuators do not deliver, estimated at the
-bandwidth the force's is): closed loop (s^2 + 2 zeta w_a s + w_a^2)(s + w_i), so
-kp = I w_a (w_a + 2 zeta w_i) - k(u), kd = I (2 zeta w_a + w_i), ki = I w_a^2 w_i.
+Holding station pitch has integral action besides, a real pole at the designed disturbance
+pole w_i = disturbance_ratio * omega_p (the moment the actuators do not deliver, estimated at
+the bandwidth the force's is; not moved by the fixes as the observer's is): closed loop
+(s^2 + 2 zeta w_a s + w_a^2)(s + w_i), so kp = I w_a (w_a + 2 zeta w_i) - k(u) (not below
+zero: below about 0.23 m/s the righting moment alone is stiffer), kd = I (2 zeta w_a + w_i),
+ki = I w_a^2 w_i.
 Bandwidth schedule: the bandwidths above hold up to the crossover flow speed u*
 (NominalModel.crossover_speed), where the hull's lift takes over the lateral and vertical
 forces; above it that authority grows as u^2 while a loop at bandwidth omega demands
