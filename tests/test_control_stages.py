@@ -250,11 +250,11 @@ def test_pitch_integral_removes_the_offset_of_a_moment_delivered_in_part():
     I = MODEL.I_pitch
     k = MODEL.righting - abs(MODEL.M_uw) * u * u
 
-    def settle(w, integrate=True):
+    def settle(w):
         att = AttitudeControl(MODEL, CHOICES, GAINS)
         theta = q = 0.0
         for _ in range(int(120.0 / dt)):
-            M = att.step(0.0, target, 0.0, theta, q, 0.0, u, w=w, dt=dt if integrate else 0.0)[1]
+            M = att.step(0.0, target, 0.0, theta, q, 0.0, u, w=w, dt=dt)[1]
             q += dt * (0.7 * M - k * math.sin(theta)) / I
             theta += dt * q
         return theta, att
