@@ -284,13 +284,16 @@ class Navigation:
 
     def controller_inputs(self, t: float, readings: dict, stamps: dict) -> tuple[dict, dict, tuple | None]:
         """(readings, stamps, nav) for Autopilot.step: the realistic channels in the places of the
-        ideal ones (position: the USBL fix, depth: pressure, psi: heading, rates: the gyro), or,
+        ideal ones (position: the USBL fix, depth: pressure, psi: heading, rates: the gyro,
+        velocity: the DVL's body velocity over ground), or,
         with a filter estimator, the filter's position as the fix at every call; nav the law's
         (position, velocity) from the filter (velocity None: the observer's)."""
         att, hdg, imu = readings["attitude"], readings["heading"], readings["imu"]
         r = {"attitude": None if att is None or hdg is None else np.array([att[0], att[1], hdg[0]]),
              "angular_rate": None if imu is None else imu[0:3]}
         s = {"attitude": stamps["attitude"], "angular_rate": stamps["imu"]}
+        # the DVL's own reading, body FRD over ground, for the autopilot's current filter
+        r["velocity"], s["velocity"] = readings["dvl"], stamps["dvl"]
         if self.estimator == "observer":
             usbl = readings["usbl"]
             r["position"], r["depth"] = (None if usbl is None else usbl[0:2]), readings["pressure"]

@@ -107,10 +107,13 @@ def nominal_model(sc: dict) -> NominalModel:
 def fix_specs(sc: dict) -> dict | None:
     """The position and depth fixes as the scenario specifies them, (rate Hz, noise m), for the
     observer's design (the controller's knowledge of its sensors' data sheets, not their
-    readings); None for the realistic suite (its fixes come from the instruments' own models)."""
+    readings); for the realistic suite (its fixes come from the instruments' own models) the
+    DVL's alone, "velocity": (rate Hz, noise floor m/s, noise per speed), for the current
+    filter."""
     sen = sc["sensors"]
     if sen["suite"] != "ideal":
-        return None
+        d = sen["dvl"]
+        return {"velocity": (d["rate"], d["noise"], d["noise_per_speed"])}
     return {k: (sen[k]["rate"], sen[k]["noise"]) for k in ("position", "depth")}
 
 

@@ -230,3 +230,41 @@ def test_holding_station_the_guidance_lies_in_the_filtered_current_not_the_force
     ap.step(DT, readings(pos=(DT, 0.0, 10.0)))
     assert seen[-1][0] == pytest.approx(ap.flow_estimate.current[:2], abs=0.0)
     assert not ap.guidance.filtered
+
+
+def test_on_the_dvl_the_current_filter_reads_its_velocities_and_lets_go_off_bottom_lock():
+    """The realistic suite's data sheet is the DVL's: the current filter is corrected with its
+    body velocity over ground turned to NED (a hull facing east moving ahead: v_E), never with
+    the position (the navigation filter's, not a fix), and the guidance uses it until no
+    velocity has come for the disturbance estimate's time constant (5 s), then the force
+    inversion's again."""
+    ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"), Path([[0.0, 0.0, 10.0]]),
+                   np.random.default_rng(0), fixes={"velocity": (5.0, 0.003, 0.01)})
+    att = (0.0, 0.0, math.pi / 2)                # facing east
+    r0 = readings(att=att)
+    r0["velocity"] = np.array([0.1, 0.0, 0.0])   # body FRD over ground
+    ap.step(0.0, r0, {k: 0.0 for k in ("position", "depth", "attitude", "angular_rate", "velocity")})
+    cf = ap.current_filter
+    assert cf is not None and cf.fix_var is None
+    t, k = 0.0, 0
+    while t < 10.0:
+        k += 1
+        t = k * DT
+        r = readings(att=att)                    # at the reference: the law asks next to nothing
+        r["velocity"] = np.array([0.1, 0.0, 0.0])
+        stamps = {"position": t, "depth": t, "attitude": t, "angular_rate": t,
+                  "velocity": math.floor(t / 0.2 + 1e-9) * 0.2}   # the DVL at 5 Hz
+        ap.step(t, r, stamps)
+    assert cf.x[3] == pytest.approx(0.1, abs=0.01) and abs(cf.x[2]) < 0.01
+    # its position is the velocity's integral (~ 1 m east), not the readings' (0, 0)
+    assert math.hypot(cf.x[0], cf.x[1] - 1.0) < 0.2 and ap.guidance.filtered
+    last = math.floor(t / 0.2 + 1e-9) * 0.2
+    filtered = []
+    while t < 20.0:                              # off bottom lock: the last reading held
+        k += 1
+        t = k * DT
+        ap.step(t, r, {"position": t, "depth": t, "attitude": t, "angular_rate": t,
+                       "velocity": last})
+        filtered.append((t - last, ap.guidance.filtered))
+    assert all(f == (dt <= 5.0) for dt, f in filtered if abs(dt - 5.0) > 1e-6), filtered
+    assert filtered[0][1] and not filtered[-1][1]

@@ -112,3 +112,21 @@ def test_depth_is_held_in_flight_with_the_pitch_integral(seed):
     ez = (r.column("z") - r.column("z_ref"))[t >= t[-1] / 2]
     assert np.sqrt(np.mean(ez ** 2)) < 0.13
     assert m["rms_position_error_second_half_m"] < 0.5, m
+
+
+@pytest.mark.parametrize("seed, overrides", [
+    (7, ("current.mean=[0.0,0.0,0.0]",)),                           # seeds 1-8
+    (16, ("current.mean=[0.0,0.0,0.0]",)),                          # held out
+    (17, ("current.mean=[0.35,0.0,0.0]",)),                         # held out, near u*
+])
+def test_on_the_realistic_sensors_the_current_comes_from_the_dvl(seed, overrides):
+    """On the USBL + DVL suite the current filter runs on the DVL's velocity over ground
+    (docs/control.md history 29); before, the guidance had only the force inversion's current,
+    a phantom of 0.2-0.3 m/s in still water, and the u* blend on its flow speed. Second half
+    before: still water 0.447 and 1.053 m, 0.35 m/s 0.526 m; after 0.223, 0.259 and 0.219 m
+    (campaign: still water 0.34 -> 0.30 [0.54 -> 0.26], 0.35 m/s 0.35-0.41 -> 0.30-0.35
+    [0.50-0.58 -> 0.33-0.40] m). The bound 0.35 m; a vehicle left to drift wanders metres."""
+    r = _run("station_keeping_usbl_dvl", seed, overrides)
+    m = r.metrics
+    assert m["diverged"] is None
+    assert m["rms_position_error_second_half_m"] < 0.35, m

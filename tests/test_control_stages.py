@@ -762,7 +762,11 @@ def test_observer_is_matched_to_the_fix_noise_density():
     assert obs.axis_poles[0] == obs.axis_poles[1] == pytest.approx(g.observer_poles)
     assert obs.axis_poles[2] == pytest.approx(g0.depth_observer_poles)
     real = scenario.load("station_keeping_usbl_dvl")
-    assert runner.fix_specs(real) is None                             # the instruments' own models
+    d = real["sensors"]["dvl"]                  # the instruments' own models; the DVL's sheet
+    assert runner.fix_specs(real) == {"velocity": (d["rate"], d["noise"], d["noise_per_speed"])}
+    pilot = runner.make_autopilot(real, runner.ReferencePath([[0.0, 0.0, 10.0]]), np.random.default_rng(0))
+    assert pilot.observer.axis_poles[0] == pytest.approx(g0.observer_poles)   # reference fixes
+    assert pilot.current_filter is not None and pilot.current_filter.fix_var is None
 
 
 def test_flow_estimate_across_the_hull_only_ignores_an_axial_residual():
@@ -847,6 +851,31 @@ def test_current_filter_finds_a_steady_current_from_the_thrust_that_holds_a_turn
         if k * dt >= 200.0:
             worst = max(worst, math.hypot(f.current[0] - c[0], f.current[1] - c[1]))
     assert worst < 0.015, worst
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_current_filter_finds_a_steady_current_from_a_dvls_velocities(seed):
+    """As above, with no position fix but a DVL's velocity over ground (at rest: 0) of
+    0.01 m/s sd at 5 Hz: the current within 0.015 m/s over the last 100 s. Fed the velocity
+    as position fixes instead, or not at all, it does not find it."""
+    c, r, dt = (0.18, -0.07), 0.01, 0.05
+    worst = {}
+    for mode in ("velocity", "none"):
+        f = CurrentFilter(MODEL, 1e-5, 1e-8, None)
+        f.reset((0.0, 0.0))
+        rng = np.random.default_rng(seed)
+        worst[mode] = 0.0
+        for k in range(6000):
+            psi = 0.4 + r * k * dt
+            a_hull = _hull_force_ned(psi, (-c[0], -c[1]), r, 0.0)
+            f.predict((-a_hull[0], -a_hull[1]), psi, r, 0.0, dt)
+            if k % 4 == 3 and mode == "velocity":
+                f.correct_velocity(rng.normal(0.0, 0.01, 2), 0.01 ** 2)
+            if k * dt >= 200.0:
+                worst[mode] = max(worst[mode], math.hypot(f.current[0] - c[0], f.current[1] - c[1]))
+    assert worst["velocity"] < 0.015 < worst["none"], worst
+    with pytest.raises(ValueError):                 # built without position fixes
+        f.correct((0.0, 0.0))
 
 
 def test_current_filter_refuses_non_positive_noise():

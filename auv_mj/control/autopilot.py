@@ -7,8 +7,9 @@ nominal model (nominal.py; `controller.model.<name>` overrides the table for it 
    disturbance: position, velocity and disturbance acceleration d^ from the fixes and the
    acceleration the thruster applies. The hydrodynamic force M d^ gives, through the nominal
    drag and lift, the flow relative to the hull and the current c^ (NominalModel.flow_from_force).
-   On fixes whose data sheet the controller has (the ideal suite), the current filter
-   (CurrentFilter: the fixes through the nominal hull) gives the current across the hull at
+   On fixes whose data sheet the controller has (the ideal suite), or on the DVL's velocity
+   over ground (the realistic suite), the current filter (CurrentFilter: those measurements
+   through the nominal hull) gives the current across the hull at
    which, holding station, the observer is told the hull's side force as if it were thrust
    (Khalil and Praly's nominal model in the extended-state observer): d^ then holds only what
    the model leaves out;
@@ -93,7 +94,9 @@ class Autopilot:
                  rng: np.random.Generator, fixes: dict | None = None):
         """`fixes`: the rate (Hz) and noise (m) of the position and depth fixes as specified
         ({"position": (rate, noise), "depth": ...}): the observer is matched to their noise
-        (design.fix_scale); None: the reference fixes."""
+        (design.fix_scale); None: the reference fixes. {"velocity": (rate, noise floor, noise
+        per speed)} alone (the realistic suite's DVL): the current filter on its readings
+        (`readings["velocity"]`, body FRD over ground), the observer at the reference fixes."""
         if config.kind not in KINDS:
             raise ValueError(f"controller kind must be one of {KINDS}, got {config.kind!r}")
         if not isinstance(model, NominalModel):
@@ -114,13 +117,22 @@ class Autopilot:
         wz, _, wdz = g.depth_observer_poles
         self.observer = ExtendedObserver(-wo, -wd, (-wz, -wdz))
         self.flow_estimate = FlowEstimate(model, -wd, (-wo, -wo, -wd))
-        # the current from the fixes through the nominal hull, for the observer's model (on the
-        # ideal fixes, whose data sheet the controller has; the realistic suite's law runs on
-        # the navigation filter)
+        # the current through the nominal hull, for the observer's model and the guidance: from
+        # the ideal fixes, whose data sheet the controller has, or on the realistic suite (whose
+        # law runs on the navigation filter) from the DVL's velocity over ground, white and of a
+        # stated noise where the filtered position and velocity are neither
         self.current_filter = None
+        self._dvl = None                  # the DVL's noise floor (m/s) and per speed (1)
         if fixes is not None and fixes.get("position") is not None:
             self.current_filter = CurrentFilter(model, g.current_q_v, g.current_q_c,
                                                 fixes["position"][1] ** 2)
+        elif fixes is not None and fixes.get("velocity") is not None:
+            self._dvl = tuple(fixes["velocity"][1:3])
+            self.current_filter = CurrentFilter(model, g.current_q_v, g.current_q_c, None)
+        # without a velocity for longer than the disturbance estimate's time constant (the DVL
+        # off bottom lock), the current is the force inversion's again
+        self._cf_stale = -1.0 / g.observer_poles[2]
+        self._cf_seen = -math.inf         # time of the DVL's last velocity used
         self._cf_input = ([0.0, 0.0], 0.0, 0.0, 0.0)   # thrust accel (N, E), psi, r, rudder
         self._side_told = 0.0             # the hull's side force told to the observer, N body y
         self.guidance = Guidance(model, c.design, g)
@@ -194,7 +206,7 @@ class Autopilot:
             if self._fresh("position", stamps, t):
                 obs.correct(0, float(pos_xy[0]), t)
                 obs.correct(1, float(pos_xy[1]), t)
-                if cf is not None:
+                if cf is not None and self._dvl is None:
                     cf.correct((float(pos_xy[0]), float(pos_xy[1])))
             if self._fresh("depth", stamps, t):
                 obs.correct(2, float(depth[0]), t)
@@ -206,6 +218,13 @@ class Autopilot:
         q_m, r_m = float(rate[1]), float(rate[2])
         R = body_to_ned(phi, theta, psi)
         mb = self._m
+        if self._dvl is not None and not first:
+            vb = readings.get("velocity")
+            if vb is not None and self._fresh("velocity", stamps, t):
+                vn = rot(R, [float(vb[0]), float(vb[1]), float(vb[2])])
+                sd = self._dvl[0] + self._dvl[1] * math.sqrt(vn[0] ** 2 + vn[1] ** 2 + vn[2] ** 2)
+                cf.correct_velocity(vn, sd * sd)
+                self._cf_seen = t if stamps is None else stamps["velocity"]
         # the current and the flow along the hull, from d^ through the nominal model
         # (in transit, across the hull only: estimation.FlowEstimate); the side force the
         # observer was told over the last period is put back first
@@ -220,7 +239,8 @@ class Autopilot:
         # ... and the observer is told the hull's nominal side force at that current as if it
         # were thrust (its d^ then holds only what the model leaves out), faded out across the
         # flight band: in flight, told, the loop departed (history 25)
-        self.guidance.filtered = filtered = cf is not None and not moving
+        self.guidance.filtered = filtered = cf is not None and not moving and (
+            self._dvl is None or t - self._cf_seen <= self._cf_stale)
         self._side_told = 0.0
         if filtered:
             cn, ce = cf.current

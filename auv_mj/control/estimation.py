@@ -244,18 +244,19 @@ def _filter_predict(x, P, a_thrust, psi, r, rudder, hp, q_v, q_c, dt):
 
 
 @njit
-def _filter_correct(x, P, y, var):
-    """A position fix y (p_N, p_E) of variance var per axis: the Kalman update, P symmetric."""
-    S00, S01, S11 = P[0, 0] + var, P[0, 1], P[1, 1] + var
+def _filter_correct(x, P, y, var, k):
+    """A measurement y of the states (k, k + 1) (k = 0: a position fix p_N, p_E; k = 2: a
+    velocity v_N, v_E) of variance var per axis: the Kalman update, P symmetric."""
+    S00, S01, S11 = P[k, k] + var, P[k, k + 1], P[k + 1, k + 1] + var
     det = S00 * S11 - S01 * S01
     i00, i01, i11 = S11 / det, -S01 / det, S00 / det
-    e0, e1 = y[0] - x[0], y[1] - x[1]
+    e0, e1 = y[0] - x[k], y[1] - x[k + 1]
     K = np.empty((6, 2))
     for i in range(6):
-        K[i, 0] = P[i, 0] * i00 + P[i, 1] * i01
-        K[i, 1] = P[i, 0] * i01 + P[i, 1] * i11
+        K[i, 0] = P[i, k] * i00 + P[i, k + 1] * i01
+        K[i, 1] = P[i, k] * i01 + P[i, k + 1] * i11
         x[i] += K[i, 0] * e0 + K[i, 1] * e1
-    PH = P[0:2, :].copy()
+    PH = P[k:k + 2, :].copy()
     for i in range(6):
         for j in range(6):
             P[i, j] -= K[i, 0] * PH[0, j] + K[i, 1] * PH[1, j]
@@ -265,8 +266,9 @@ def _filter_correct(x, P, y, var):
 
 
 class CurrentFilter:
-    """The horizontal current from the position fixes through the nominal hull: an extended
-    Kalman filter of x = (p_N, p_E, v_N, v_E, c_N, c_E) with
+    """The horizontal current from position fixes or measured velocities over ground (a DVL's)
+    through the nominal hull: an extended Kalman filter of x = (p_N, p_E, v_N, v_E, c_N, c_E)
+    with
 
         p' = v,   v' = a + R(psi) M^-1 f0(R(psi)^T (v - c)),   c' = w_c,
 
@@ -274,16 +276,19 @@ class CurrentFilter:
     nominal hull force in the yaw frame (`_hull_accel`: axial drag; across the hull lift,
     cross-flow drag, the yaw rate's and the rudder's force), q_v the density of the forces f0
     leaves out (m^2/s^3), q_c the current's wander (m^2/s^3), fixes of variance `fix_var` (m^2)
-    per axis. The Jacobian is analytic; the arithmetic is compiled (jit.py). At one heading a
-    flow across the hull and one along it can make nearly the same force (the axial drag is
-    weak): the current's direction is learnt as the heading changes. The autopilot tells its
+    per axis (`correct`), velocities of the variance given with each (`correct_velocity`).
+    The Jacobian is analytic; the arithmetic is compiled (jit.py). At one heading a flow across
+    the hull and one along it can make nearly the same force (the axial drag is weak): the
+    current's direction is learnt as the heading changes. The autopilot tells its
     observer the side force at this current (docs/control.md history 25)."""
 
-    def __init__(self, model, q_v: float, q_c: float, fix_var: float):
-        if not (q_v > 0 and q_c > 0 and fix_var > 0):
+    def __init__(self, model, q_v: float, q_c: float, fix_var: float | None):
+        """fix_var None: no position fixes (velocities only)."""
+        if not (q_v > 0 and q_c > 0 and (fix_var is None or fix_var > 0)):
             raise ValueError("the filter's noise densities and the fix variance must be positive")
         self.model = model
-        self.q_v, self.q_c, self.fix_var = float(q_v), float(q_c), float(fix_var)
+        self.q_v, self.q_c = float(q_v), float(q_c)
+        self.fix_var = None if fix_var is None else float(fix_var)
         m = model
         self._hp = np.array([m.X_uu, m.Y_uv, m.Y_vv, m.Y_ur + (m.m_axis[1] - m.m), m.Y_uudr,
                              m.m_axis[0], m.m_axis[1]], float)
@@ -296,7 +301,9 @@ class CurrentFilter:
     def reset(self, p, sd_v: float = 0.1, sd_c: float = 0.3) -> None:
         """Start at the fix p (N, E) at rest, with the velocity and current sd given (m/s)."""
         self.x[:] = (p[0], p[1], 0.0, 0.0, 0.0, 0.0)
-        self.P[:, :] = np.diag([self.fix_var] * 2 + [sd_v * sd_v] * 2 + [sd_c * sd_c] * 2)
+        # (without position fixes the position is never observed, nor does it enter the rest)
+        var_p = 1.0 if self.fix_var is None else self.fix_var
+        self.P[:, :] = np.diag([var_p] * 2 + [sd_v * sd_v] * 2 + [sd_c * sd_c] * 2)
         self.ready = True
 
     def predict(self, a_ne, psi: float, r: float, rudder: float, dt: float) -> None:
@@ -309,8 +316,16 @@ class CurrentFilter:
 
     def correct(self, p) -> None:
         """A position fix p (N, E; m)."""
+        if self.fix_var is None:
+            raise ValueError("this current filter was built without position fixes")
         self._y[0], self._y[1] = p[0], p[1]
-        _filter_correct(self.x, self.P, self._y, self.fix_var)
+        _filter_correct(self.x, self.P, self._y, self.fix_var, 0)
+
+    def correct_velocity(self, v, var: float) -> None:
+        """A measured velocity over ground v (N, E; m/s) of variance var (m^2/s^2) per axis: a
+        DVL's with bottom lock, turned to NED."""
+        self._y[0], self._y[1] = v[0], v[1]
+        _filter_correct(self.x, self.P, self._y, float(var), 2)
 
     @property
     def current(self) -> tuple:
