@@ -856,8 +856,8 @@ def test_current_filter_finds_a_steady_current_from_the_thrust_that_holds_a_turn
 @pytest.mark.parametrize("seed", [0, 1])
 def test_current_filter_finds_a_steady_current_from_a_dvls_velocities(seed):
     """As above, with no position fix but a DVL's velocity over ground (at rest: 0) of
-    0.01 m/s sd at 5 Hz: the current within 0.015 m/s over the last 100 s. Fed the velocity
-    as position fixes instead, or not at all, it does not find it."""
+    0.01 m/s sd at 5 Hz: the current within 0.015 m/s over the last 100 s; without them it
+    does not find it."""
     c, r, dt = (0.18, -0.07), 0.01, 0.05
     worst = {}
     for mode in ("velocity", "none"):

@@ -239,8 +239,8 @@ class Autopilot:
         # ... and the observer is told the hull's nominal side force at that current as if it
         # were thrust (its d^ then holds only what the model leaves out), faded out across the
         # flight band: in flight, told, the loop departed (history 25)
-        self.guidance.filtered = filtered = cf is not None and not moving and (
-            self._dvl is None or t - self._cf_seen <= self._cf_stale)
+        cf_live = cf is not None and (self._dvl is None or t - self._cf_seen <= self._cf_stale)
+        self.guidance.filtered = filtered = cf_live and not moving
         self._side_told = 0.0
         if filtered:
             cn, ce = cf.current
@@ -300,7 +300,7 @@ class Autopilot:
         r_path = 0.0 if track_rate is None else track_rate(t, 1.0 / (lam * g.attitude_omega))
         # (the observer told the hull's force has a velocity as sharp as a measured one)
         X, Z = self.guidance.step(F_ned, psi, theta, v_ref, c_hat, u_r, dt, v_want, F_ff, r_path,
-                                  measured_velocity=measured_v or cf is not None)
+                                  measured_velocity=measured_v or cf_live)
         # (the pitch integral holding station on the filter's flow speed only: attitude.py)
         N, M = self.attitude.step(self.guidance.psi_ref, self.guidance.theta_ref, psi, theta,
                                   q_m, r_m, u_r, self.guidance.alpha_ref,
