@@ -431,6 +431,10 @@ def run(sc: dict, progress=None, sink=None) -> RunResult:
                 if out is not None:
                     cmd = out.command
                     sim.report(out)
+                else:                             # no position yet: attitude only
+                    held = pilot.hold(sim.t, readings)
+                    if held is not None:
+                        cmd = held
             # up to the next sensor sample, log row, control period or the end: nothing else is due
             sim.step(cmd, min(sim.next_event, (k // n_ctrl + 1) * n_ctrl, sim.n_steps) - k)
     except BaseException as exc:         # noqa: BLE001 - whatever stops the run, keep what it made

@@ -268,3 +268,38 @@ def test_on_the_dvl_the_current_filter_reads_its_velocities_and_lets_go_off_bott
         filtered.append((t - last, ap.guidance.filtered))
     assert all(f == (dt <= 5.0) for dt, f in filtered if abs(dt - 5.0) > 1e-6), filtered
     assert filtered[0][1] and not filtered[-1][1]
+
+
+def test_before_the_position_is_known_the_hull_holds_its_attitude_and_the_reference_speed():
+    """Navigation still acquiring (no position): `step` gives nothing, `hold` steers along the
+    reference's velocity with level pitch and the thrust for the nominal drag at its speed
+    (|X_uu| U^2); yawed off it, the moment turns the hull back; once `step` has run, none."""
+    ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"),
+                   Path([[0.0, 0.0, 10.0], [100.0, 0.0, 10.0]], speed=1.0),
+                   np.random.default_rng(0))
+    on_course = readings()
+    on_course["position"] = on_course["depth"] = None
+    assert ap.step(1.0, on_course) is None
+    cmd = ap.hold(1.0, on_course)
+    assert cmd is not None and cmd.fins == pytest.approx([0.0] * 4, abs=1e-12)
+    assert cmd.thrust == pytest.approx(abs(MODEL.X_uu) * 1.0 ** 2, rel=1e-9)  # with way on
+    blind = readings(att=(0.0, 0.0, 0.3))           # heading 0.3 rad east of the path (north)
+    blind["position"] = blind["depth"] = None
+    cmd = ap.hold(1.0, blind)
+    # a port (negative) yaw moment, made by the rudders first: N_uudr u^2 dr < 0
+    assert MODEL.N_uudr * cmd.fins[0] < 0
+    assert ap.hold(1.0, {"attitude": None, "angular_rate": None}) is None
+    ap.step(1.1, readings())
+    assert ap.hold(1.2, blind) is None
+
+
+def test_a_hull_launched_with_way_on_keeps_its_course_while_navigation_acquires():
+    """The realistic waypoints start at 1 m/s; the navigation filter waits for three agreeing
+    USBL fixes. With the tail and fins idle until then, the hull yawed 1.4 rad off its course,
+    stopped and drifted 4 m across it (rms cross-track 1.23 m on the shipped seed, 1.18 on
+    seed 12); holding attitude and speed, 0.31 and 0.32 m (seeds 1-4, 11, 12: 1.08-1.28 ->
+    0.29-0.37). A vehicle left to drift is left behind at once."""
+    for seed in (3, 12):
+        r = runner.run(scenario.load("waypoints_usbl_dvl", ["output.recording=false"], seed=seed))
+        assert r.diverged is None
+        assert r.metrics["rms_cross_track_error_m"] < 0.5, (seed, r.metrics["rms_cross_track_error_m"])

@@ -22,6 +22,9 @@ nominal model (nominal.py; `controller.model.<name>` overrides the table for it 
 4. attitude (attitude.py): yaw and pitch moments;
 5. allocation (allocation.py): fins, thrust and tilt within the thruster's limits.
 
+Before the position is known (the realistic suite's navigation filter acquiring its first
+fixes), `hold` keeps the heading along the reference, level pitch and the reference's speed.
+
 The observer is fed what the thruster will apply over the period (thrust lag, slew, limits,
 gating: the nominal actuator model) and the told side force, so saturation and gating do not
 wind it up. The fins stay
@@ -160,6 +163,7 @@ class Autopilot:
         self.scale = 1.0                  # the bandwidth schedule's factor (read-out; design.py)
         self._stamps = {}
         self._t = None
+        self._psi_hold = None             # the heading held before the position is known (hold)
         self.n_steps = 0
         self.n_saturated = 0
 
@@ -175,6 +179,28 @@ class Autopilot:
             return False
         self._stamps[name] = s
         return True
+
+    def hold(self, t: float, readings: dict) -> ActuatorCommand | None:
+        """Before the position is known (`step` returns None: the navigation filter still
+        acquiring its first fixes), attitude only: the heading along the reference's velocity
+        (at rest: the first heading read), level pitch and the thrust for the nominal drag at
+        the reference's speed, through the attitude loop and the allocation. Without it the
+        tail and fins idle and a hull launched with way on yaws away (the Munk moment) and
+        stops. None once `step` has run, or until attitude and rates are read."""
+        att, rate = readings.get("attitude"), readings.get("angular_rate")
+        if self._t is not None or att is None or rate is None:
+            return None
+        v_ref = self.reference(t)[1]
+        U = math.hypot(float(v_ref[0]), float(v_ref[1]))
+        if self._psi_hold is None or self.guidance.moving(v_ref):
+            self._psi_hold = (math.atan2(float(v_ref[1]), float(v_ref[0]))
+                              if self.guidance.moving(v_ref) else float(att[2]))
+        N, M = self.attitude.step(self._psi_hold, 0.0, float(att[2]), float(att[1]),
+                                  float(rate[1]), float(rate[2]), U, dt=self.period)
+        cmd = self.alloc.allocate(abs(self.model.X_uu) * U * U, 0.0, N, M, U,
+                                  self.guidance.flight_weight(U), self.period)
+        self._fins = (cmd.fins[0], cmd.fins[2])
+        return cmd
 
     def step(self, t: float, readings: dict, stamps: dict | None = None,
              nav: tuple | None = None) -> ControlOutput | None:
