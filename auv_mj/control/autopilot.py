@@ -192,11 +192,12 @@ class Autopilot:
             return None
         v_ref = self.reference(t)[1]
         U = math.hypot(float(v_ref[0]), float(v_ref[1]))
-        if self._psi_hold is None or self.guidance.moving(v_ref):
-            self._psi_hold = (math.atan2(float(v_ref[1]), float(v_ref[0]))
-                              if self.guidance.moving(v_ref) else float(att[2]))
+        if self.guidance.moving(v_ref):
+            self._psi_hold = math.atan2(float(v_ref[1]), float(v_ref[0]))
+        elif self._psi_hold is None:
+            self._psi_hold = float(att[2])
         N, M = self.attitude.step(self._psi_hold, 0.0, float(att[2]), float(att[1]),
-                                  float(rate[1]), float(rate[2]), U, dt=self.period)
+                                  float(rate[1]), float(rate[2]), U)   # (the PD pair)
         cmd = self.alloc.allocate(abs(self.model.X_uu) * U * U, 0.0, N, M, U,
                                   self.guidance.flight_weight(U), self.period)
         self._fins = (cmd.fins[0], cmd.fins[2])
