@@ -12,7 +12,8 @@ nominal model (nominal.py; `controller.model.<name>` overrides the table for it 
    through the nominal hull) gives the current across the hull at
    which, holding station, the observer is told the hull's side force as if it were thrust
    (Khalil and Praly's nominal model in the extended-state observer): d^ then holds only what
-   the model leaves out;
+   the model leaves out; in flight (transit, or holding station on the filter's flow speed) it
+   is told the lift of the angle of attack the guidance holds, its vertical actuator;
 2. position law per axis (the paper): backstepping u = -(k1 l1^ + k2 l2^) on l1^ = p^ - p_ref,
    l2^ = v^ - v_ref, gated by the probability gain (eqs. 29-31: one Bernoulli xi for the one
    thruster; thrust exactly 0 when xi = 0 and K0 = 0), or continuous (xi = 1), or the PID
@@ -341,14 +342,17 @@ class Autopilot:
         T_cmd = min(mdl.thrust_max, max(mdl.thrust_min, cmd.thrust))
         T_mean = T_cmd + (self.thrust_state - T_cmd) * self._thrust_mean
         self.thrust_state = T_cmd + (self.thrust_state - T_cmd) * self._thrust_decay
-        # ... plus, in transit, the hull lift of the angle of attack the guidance holds (its
-        # vertical actuator: the observer is told it as the thrust; left to d^, the law's
-        # -M d^ undid the lift it had asked for, a loop that rang)
+        # ... plus, in flight, the hull lift of the angle of attack the guidance holds (its
+        # vertical actuator: the observer is told it as the thrust). Left to d^, the law's
+        # -M d^ undoes the lift it asked for: in transit a loop that rang; holding station the
+        # depth settles off by that lift over the law's stiffness whenever a steady vertical
+        # force (a trim error) is held (docs/control.md history 32). Holding station on the
+        # current filter's flow speed only: the force inversion's reads flight in still water
         fb = list(self.alloc.mean_force(T_mean))
         fb[1] += self._side_told
         w_f = self.guidance.w
         self._told_lift = 0.0             # (the flow estimate puts it back into d^)
-        if w_f > 0.0 and self.guidance.transit:
+        if w_f > 0.0 and (self.guidance.transit or filtered):
             self._told_lift = -w_f * abs(mdl.Z_uw) * u_r * u_r * math.sin(theta - self.guidance.gamma)
             fb[2] += self._told_lift
         F_thr = rot(R, fb)

@@ -139,7 +139,8 @@ class FlowEstimate:
         (rad/s), the observer's bandwidth factor `scale` and the mean rudder and stern plane
         last commanded, `fins` (rad): the forces of those last two are taken out of d^ first;
         `told`: the hull's hydrodynamic force (Y, Z; N, body) the observer was told over the
-        last period as if it were thrust (the transit's angle-of-attack lift), put back.
+        last period as if it were thrust (the side force holding station, the angle-of-attack
+        lift in flight), put back.
         Returns (c^, u_r): the current (m/s, NED) and the flow speed along the hull in the
         present attitude (m/s).
         `across_only`: correct c^ across the hull only (in transit: the axial residual there is
