@@ -13,6 +13,7 @@ from pathlib import Path
 
 from .control.autopilot import AutopilotConfig
 from .control.design import DesignChoices
+from .control.nominal import NominalModel
 from .hydro.current import KINDS as CURRENT_KINDS
 from .params import DAMPING, THRUSTERS, defaults, load_params
 from .paths import SCENARIOS_DIR
@@ -200,7 +201,8 @@ def resolve(raw: dict, file=None, overrides: list[str] = ()) -> dict:
     _check_parameter_names(sc, file, overrides)
     checked_vehicle(sc, file, overrides)
     try:                                     # the controller's own model, as the plant's
-        load_params(sc["controller"]["model"], sc["vehicle"]["thruster"], sc["vehicle"]["damping"])
+        NominalModel.from_params(load_params(sc["controller"]["model"], sc["vehicle"]["thruster"],
+                                             sc["vehicle"]["damping"]), sc["vehicle"]["thruster"])
     except ValueError as exc:
         raise ConfigError(_source(file, overrides, *(f"controller.model.{k}" for k in sc["controller"]["model"]))[0],
                           "controller.model", str(exc)) from None

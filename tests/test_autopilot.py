@@ -128,6 +128,15 @@ def test_bad_controller_and_thruster_input_names_the_key(override, key):
     assert exc.value.key == key
 
 
+@pytest.mark.parametrize("name", ["X_uu", "Z_ww", "Y_uv", "N_uudr", "M_uuds", "zg", "x_prop"])
+def test_a_controller_model_it_cannot_be_built_on_is_refused_on_load_naming_the_parameter(name):
+    """A zero the controller divides by (or no righting moment, a thruster not aft) ended the
+    run at its first step as a ZeroDivisionError reported as divergence."""
+    with pytest.raises(ConfigError) as exc:
+        scenario.load("station_keeping", [f"controller.model.{name}=0.0"])
+    assert exc.value.key == "controller.model" and repr(name) in str(exc.value)
+
+
 def test_a_run_writes_its_derived_gains(tmp_path):
     import json
     from auv_mj.outputs import write

@@ -45,6 +45,18 @@ class NominalModel:
 
     @classmethod
     def from_params(cls, p, thruster: str = "tilt_cone") -> "NominalModel":
+        """The controller's model from a parameter table; ValueError naming the parameter if
+        the controller cannot be built on it (REQUIRED_NONZERO, a positive righting moment, the
+        thruster aft)."""
+        for name, why in cls.REQUIRED_NONZERO.items():
+            if p[name] == 0.0:
+                raise ValueError(f"parameter {name!r} must be nonzero in the controller's model: {why}")
+        if not p["zg"] * p["m"] * p["g"] > 0.0:
+            raise ValueError("parameter 'zg' (with 'g') must make a positive righting moment zg m g "
+                             "in the controller's model: the hovering pitch is held against it")
+        if not p["x_prop"] < 0.0:
+            raise ValueError("parameter 'x_prop' must be negative (the thruster aft of the centre) "
+                             "in the controller's model: the tail's lever")
         az = thruster == "azimuthing"
         return cls(
             m_axis=(p["m"] - p["X_udot"], p["m"] - p["Y_vdot"], p["m"] - p["Z_wdot"]),
@@ -57,6 +69,17 @@ class NominalModel:
             net_buoyancy=p["B_minus_W"], thrust_min=p["thrust_min"], thrust_max=p["thrust_max"],
             thrust_tau=p["thrust_tau"], tilt_max=math.pi / 2 if az else p["tilt_max"],
             azimuthing=az, slew_rate=p["gimbal_rate_max"])
+
+    # what the controller divides by (the flow from the force, the crab, the fins' authority)
+    REQUIRED_NONZERO = {
+        "X_uu": "the flow speed along the hull is read from the axial drag",
+        "Y_vv": "the cross flow is read from the hull force (its drag term)",
+        "Z_ww": "the cross flow is read from the hull force (its drag term)",
+        "Y_uv": "the crab angle is the side force over the hull lift",
+        "N_uv": "the crab's Munk moment sets the rudder's and the yaw loop's share",
+        "N_uudr": "the rudders' yaw moment is allocated through it",
+        "M_uuds": "the stern planes' pitch moment is allocated through it",
+    }
 
     @property
     def reversible(self) -> bool:
