@@ -97,10 +97,10 @@ def test_station_keeping_on_1_hz_fixes_with_the_observer_matched_to_them():
     assert m["settled"] and m["rms_position_error_m"] < 0.4, m
 
 
-def _in_flight(seed, overrides=()):
-    """Station keeping in a 0.5 m/s current from ahead: (metrics, depth error rms over the second
-    half, m)."""
-    r = _run("station_keeping", seed, ("current.mean=[0.5,0.0,0.0]", *overrides))
+def _in_flight(seed, overrides=(), U=0.5):
+    """Station keeping in a current of U m/s from ahead: (metrics, depth error rms over the
+    second half, m)."""
+    r = _run("station_keeping", seed, (f"current.mean=[{U},0.0,0.0]", *overrides))
     assert r.metrics["diverged"] is None
     t = r.column("t")
     ez = (r.column("z") - r.column("z_ref"))[t >= t[-1] / 2]
@@ -114,8 +114,8 @@ def test_depth_is_held_in_flight_with_the_pitch_integral(seed):
     depth wandered (second half 0.169 and 0.195 m rms on these seeds; 0.05-0.20 on seeds 1-8
     and 11-18, 0.104 mean). With the pitch integral of docs/control.md history 27: 0.094 and
     0.107 m (0.03-0.11, mean 0.062, lower on each of the 16 seeds); with the lift of the held
-    pitch told to the observer (history 32) 0.078 and 0.074. A vehicle left to drift leaves
-    the point at once."""
+    pitch told to the observer (history 32) 0.078 and 0.074; with the pitch on the held pitch's
+    whole map (history 34) 0.092 and 0.086. A vehicle left to drift leaves the point at once."""
     m, depth = _in_flight(seed)
     assert depth < 0.13
     assert m["rms_position_error_second_half_m"] < 0.5, m
@@ -127,11 +127,23 @@ def test_a_trim_error_in_flight_is_held_without_a_depth_offset(seed, trim):
     neutral, at 0.5 m/s: in flight a pitch holds that force, and the observer is told the lift
     of that pitch (docs/control.md history 32). Left to d^, the law's -M d^ undid the lift and
     the depth settled off by it over the law's stiffness: 0.484 and 0.393 m rms over the
-    second half on these seeds; told, 0.119 and 0.133. A vehicle left to drift sinks or rises
-    at once."""
+    second half on these seeds; told, 0.119 and 0.133 (0.149 and 0.157 on the held pitch's
+    whole map, history 34). A vehicle left to drift sinks or rises at once."""
     m, depth = _in_flight(seed, (f"vehicle.params.B_minus_W={trim}",))
     assert depth < 0.2
     assert m["rms_position_error_second_half_m"] < 0.35, m
+
+
+@pytest.mark.parametrize("seed", [4, 16])                          # seeds 1-8, held out
+def test_a_trim_error_below_u_star_is_held_by_the_pitch(seed):
+    """The plant 1 N heavy at 0.35 m/s (above the hover/flight blend, below u*): there the
+    linear flight gain is negative, the guidance asked no pitch and the hull sank (second-half
+    depth error 1.03 and 1.10 m rms on these seeds). Holding station on the current filter the
+    pitch is the held pitch's whole map at the larger of the low-passed flow speed and |c^|
+    (docs/control.md history 34): 0.355 and 0.295 m. A vehicle left to drift sinks at once."""
+    m, depth = _in_flight(seed, ("vehicle.params.B_minus_W=-1.0",), U=0.35)
+    assert depth < 0.6
+    assert m["rms_position_error_second_half_m"] < 0.7, m
 
 
 @pytest.mark.parametrize("seed, overrides", [

@@ -430,6 +430,37 @@ def test_in_flight_a_downward_force_pitches_the_nose_down():
     assert g.w == 0.0 and g.theta_ref == 0.0 and Z == pytest.approx(1.0)   # hovering: the tail
 
 
+def test_holding_station_on_the_filter_a_steady_load_below_u_star_is_carried_by_the_pitch():
+    """At 0.35 m/s (above the blend, below u*) the linear flight gain is negative: the old
+    guidance asked for no pitch and a steady load went unanswered. On the current filter the
+    pitch target is the held pitch whose whole map makes the load (here 1 N up: a heavy hull),
+    nose up, on the larger of the flow speed low-passed and |c^|: at rest |c^| is the flow, in
+    flight from the first step, unmoved by the alternation's surge jitter (+-0.05 m/s here, a
+    1 s period)."""
+    U, load = 0.35, 1.0
+    g = Guidance(MODEL, CHOICES, GAINS)
+    g.filtered = True
+    for k in range(400):
+        u_r = U + (0.05 if (k // 10) % 2 else -0.05)
+        g.step((0.0, 0.0, -load), 0.0, 0.0, (0, 0, 0), (-U, 0.0, 0.0), u_r, DT)
+        assert g.w == 1.0 and g.full_map
+    u_w = max(g.u_filt, U)
+    assert g.theta_ref > 0.0 and _held_pitch(g.theta_ref, u_w)[0] == pytest.approx(load, rel=1e-6)
+    # moving through a weak current (driving back to the point: the flow the hull meets is its
+    # own speed, not |c^|) the low-passed flow speed schedules it
+    g = Guidance(MODEL, CHOICES, GAINS)
+    g.filtered = True
+    for k in range(400):
+        g.step((0.0, 0.0, -load), 0.0, 0.0, (0, 0, 0), (-0.1, 0.0, 0.0), 0.45, DT)
+    assert g.w == 1.0 and abs(g.u_filt - 0.45) < 1e-3
+    assert _held_pitch(g.theta_ref, g.u_filt)[0] == pytest.approx(load, rel=1e-6)
+    # on the force inversion's flow speed (no filter) the branch is read from u_r, about u*:
+    # in the blend, and no pitch asked (the linear gain below u*)
+    g = Guidance(MODEL, CHOICES, GAINS)
+    g.step((0.0, 0.0, -load), 0.0, 0.0, (0, 0, 0), (-U, 0.0, 0.0), U, DT)
+    assert 0.0 < g.w < 1.0 and g.theta_ref == 0.0
+
+
 def wrap(a):
     return (a + math.pi) % (2 * math.pi) - math.pi
 

@@ -353,7 +353,11 @@ class Autopilot:
         w_f = self.guidance.w
         self._told_lift = 0.0             # (the flow estimate puts it back into d^)
         if w_f > 0.0 and (self.guidance.transit or filtered):
-            self._told_lift = -w_f * abs(mdl.Z_uw) * u_r * u_r * math.sin(theta - self.guidance.gamma)
+            sa = math.sin(theta - self.guidance.gamma)
+            if self.guidance.full_map:    # (and the pitched hull's cross-flow drag, as it asked)
+                self._told_lift = -w_f * u_r * u_r * (abs(mdl.Z_uw) * sa + abs(mdl.Z_ww) * sa * abs(sa))
+            else:
+                self._told_lift = -w_f * abs(mdl.Z_uw) * u_r * u_r * sa
             fb[2] += self._told_lift
         F_thr = rot(R, fb)
         F_thr[2] -= mdl.net_buoyancy

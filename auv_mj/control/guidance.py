@@ -31,11 +31,18 @@ own lift does the rest:
   pushes vertically, capped at what pitches the hull pitch_max; in flight (above u*) a
   tail force is eaten by the lift of the pitch it makes, so the pitch target makes the vertical
   force instead: the angle of attack -Z / flight_heave_gain(u_r), on top of the flight path
-  angle through the water (descending along the hull makes no lift). Weight w of flight: 0 below
-  (1 - flight_band) u_c, 1 above (1 + flight_band) u_c, u_c the speed at which the flight
-  branch at pitch_max makes as much vertical force as the hover branch
-  (NominalModel.branch_speed, 0.28 m/s), on the current filter's flow speed; on the force
-  inversion's, which reads high, about the linear crossover u* (0.36 m/s) as before.
+  angle through the water (descending along the hull makes no lift); holding station on the
+  current filter's current, in full flight, the pitch whose whole steady map (lift, cross-flow
+  drag, the tail force holding it: NominalModel.flight_pitch) makes it, so that a steady load
+  (a trim error) is held up to u* too. Weight w of flight: 0 below (1 - flight_band) u_c, 1
+  above (1 + flight_band) u_c, u_c the speed at which the flight branch at pitch_max makes as
+  much vertical force as the hover branch (NominalModel.branch_speed, 0.28 m/s), on the
+  current filter's flow: the larger of the flow speed low-passed as the force is (u_r carries
+  the alternation's surge jitter) and the current's speed |c^| (the flow at rest over ground,
+  without the low-pass's lag or dips); on the force inversion's u_r, which reads high, about the linear crossover u*
+  (0.36 m/s) as before. Between the branches a held pitch makes little
+  steady force either way (0.3 N at u_c, NominalModel.heave_capacity): no scheduling holds a
+  trim error of 1 N in a current of 0.23-0.31 m/s.
 """
 
 from __future__ import annotations
@@ -60,6 +67,7 @@ class Guidance:
         self.r_ref = 0.0                   # yaw rate target (rad/s): the path's turn, in transit
         self.beta_ref = 0.0                # sideslip target (rad): the turn's, in transit
         self.F_filt = None                 # the wanted force, low-passed (step)
+        self.u_filt = 0.0                  # the flow speed u_r, low-passed alike (step)
         self.scale = 1.0                   # the bandwidth schedule's factor (design.py)
         self._kappa = model.turn_curvature()
         # below this horizontal force (the drag at speed_floor) its direction is noise
@@ -72,6 +80,7 @@ class Guidance:
         self._bands = {True: ((1.0 - fb) * u_c, (1.0 + fb) * u_c),
                        False: ((1.0 - fb) * u_star, (1.0 + fb) * u_star)}
         self.filtered = False              # c^ and u_r are the current filter's (autopilot)
+        self.full_map = False              # the pitch target is on the held pitch's whole map
         # a turn at rest by dpsi moves the centre of gravity x_c dpsi away from the side turned
         # to, and leaves about as much again of sway (docs/control.md history 26): the law's
         # force for twice that displacement, per rad of the turn
@@ -115,6 +124,8 @@ class Guidance:
             if entering and self.psi_base is not None:
                 self.psi_base = self.psi_ref      # (from holding station: the crab carried over)
             return self._transit(F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff, v_ref, r_path)
+        if self.psi_base is None or not entering:    # (starting, or from transit)
+            self.u_filt = u_r
         if self.psi_base is None:
             self.psi_base = psi
             self.F_filt = list(F_ned)
@@ -160,8 +171,13 @@ class Guidance:
             beta = max(-bmax, min(bmax, F_perp / m.crab_gain(ur)))
         self.psi_ref = wrap_scalar(self.psi_base + beta)
         # holding station the hull is at rest in a level current: the angle of attack is the
-        # pitch (gamma = 0); in transit it is the pitch less the path angle (_transit)
-        return self._pitch_and_heave(F_ned, self.F_filt, psi, theta, u_r, u_r, 0.0)
+        # pitch (gamma = 0); in transit it is the pitch less the path angle (_transit). On the
+        # filter the branch and the flight pitch see the flow low-passed as the force is (u_r
+        # carries the alternation's surge jitter, sd 0.08 m/s at 0.2 m/s), or |c^| if larger:
+        # the flow at rest, steady; the low-passed speed where the hull moves (history 33, 34)
+        self.u_filt += ka * (u_r - self.u_filt)
+        u_w = max(self.u_filt, math.hypot(c_hat[0], c_hat[1])) if self.filtered else u_r
+        return self._pitch_and_heave(F_ned, self.F_filt, psi, theta, u_r, u_r, 0.0, u_w)
 
     def _transit(self, F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff, v_ref, r_path) -> tuple:
         """With the reference moving: aim the hull along the velocity through the water the law
@@ -191,24 +207,30 @@ class Guidance:
         self.psi_ref = wrap_scalar(self.psi_base - self.beta_ref)
         self.r_ref = max(-r_max, min(r_max, r_path))
         return self._pitch_and_heave(F_ned, F_ff, psi, theta, u_r, U,
-                                     math.atan2(-wd, max(Uw, c.speed_floor)))
+                                     math.atan2(-wd, max(Uw, c.speed_floor)), u_r)
 
-    def _pitch_and_heave(self, F_ned, F_lift, psi, theta, u_r, U, gamma) -> tuple:
+    def _pitch_and_heave(self, F_ned, F_lift, psi, theta, u_r, U, gamma, u_w) -> tuple:
         """(X, Z): the axial force and the hovering tail's vertical force (capped, weighted by
-        1 - w), body FRD; and the pitch targets: in flight (weight w) the angle of attack whose
-        lift at speed U carries F_lift's body-vertical part (None: none), on the path angle
-        gamma through the water."""
+        1 - w), body FRD; and the pitch targets: in flight (weight w, on the flow speed u_w) the
+        angle of attack whose lift at speed U carries F_lift's body-vertical part (None: none),
+        on the path angle gamma through the water: holding station on the filter's current in
+        full flight, on the held pitch's whole map (NominalModel.flight_pitch; the linear gain
+        is negative below u*, which left the steady vertical force of a trim error to nothing
+        between (1 + flight_band) u_c and u*), in transit on its linear part."""
         c, m = self.c, self.m
         cp, sp, ct, st = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta)
         Fn, Fe, Fd = F_ned               # the tail's own forces: unfiltered
         X = Fn * cp * ct + Fe * sp * ct - Fd * st
         Z = Fn * cp * st + Fe * sp * st + Fd * ct
-        self.w = w = self.flight_weight(u_r)
+        self.w = w = self.flight_weight(u_w)
         self.gamma = gamma
         alpha = 0.0
         gain = m.flight_heave_gain(U)
+        self.full_map = w >= 1.0 and self.filtered and not self.transit and F_lift is not None
+        if self.full_map:                  # (on the mean flow too: a map of u_r jitters)
+            alpha = m.flight_pitch(-(F_lift[0] * cp * st + F_lift[1] * sp * st + F_lift[2] * ct), u_w)
         # (below u* a held pitch makes force the other way: no angle of attack asked for)
-        if w > 0.0 and gain > 0 and F_lift is not None:
+        elif w > 0.0 and gain > 0 and F_lift is not None:
             alpha = -(F_lift[0] * cp * st + F_lift[1] * sp * st + F_lift[2] * ct) / gain
         theta_f = max(-c.pitch_max, min(c.pitch_max, gamma + alpha))
         self.alpha_ref = w * (theta_f - gamma)
