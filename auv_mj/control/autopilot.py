@@ -355,7 +355,8 @@ class Autopilot:
         if w_f > 0.0 and (self.guidance.transit or filtered):
             sa = math.sin(theta - self.guidance.gamma)
             if self.guidance.full_map:    # (and the pitched hull's cross-flow drag, as it asked)
-                self._told_lift = -w_f * u_r * u_r * (abs(mdl.Z_uw) * sa + abs(mdl.Z_ww) * sa * abs(sa))
+                self._told_lift = -w_f * u_r * u_r * (abs(mdl.Z_uw) * sa
+                                                      + abs(mdl.Z_ww) * sa * abs(sa))
             else:
                 self._told_lift = -w_f * abs(mdl.Z_uw) * u_r * u_r * sa
             fb[2] += self._told_lift

@@ -39,8 +39,8 @@ own lift does the rest:
   much vertical force as the hover branch (NominalModel.branch_speed, 0.28 m/s), on the
   current filter's flow: the larger of the flow speed low-passed as the force is (u_r carries
   the alternation's surge jitter) and the current's speed |c^| (the flow at rest over ground,
-  without the low-pass's lag or dips); on the force inversion's u_r, which reads high, about the linear crossover u*
-  (0.36 m/s) as before. Between the branches a held pitch makes little
+  without the low-pass's lag or dips); on the force inversion's u_r, which reads high, about
+  the linear crossover u* (0.36 m/s) as before. Between the branches a held pitch makes little
   steady force either way (0.3 N at u_c, NominalModel.heave_capacity): no scheduling holds a
   trim error of 1 N in a current of 0.23-0.31 m/s.
 """
@@ -228,7 +228,8 @@ class Guidance:
         gain = m.flight_heave_gain(U)
         self.full_map = w >= 1.0 and self.filtered and not self.transit and F_lift is not None
         if self.full_map:                  # (on the mean flow too: a map of u_r jitters)
-            alpha = m.flight_pitch(-(F_lift[0] * cp * st + F_lift[1] * sp * st + F_lift[2] * ct), u_w)
+            alpha = m.flight_pitch(-(F_lift[0] * cp * st + F_lift[1] * sp * st
+                                     + F_lift[2] * ct), u_w)
         # (below u* a held pitch makes force the other way: no angle of attack asked for)
         elif w > 0.0 and gain > 0 and F_lift is not None:
             alpha = -(F_lift[0] * cp * st + F_lift[1] * sp * st + F_lift[2] * ct) / gain
