@@ -226,13 +226,15 @@ class Guidance:
         self.gamma = gamma
         alpha = 0.0
         gain = m.flight_heave_gain(U)
-        self.full_map = w >= 1.0 and self.filtered and not self.transit and F_lift is not None
+        # the force the flight pitch is to carry: F_lift's part along body up (-z)
+        up = None if F_lift is None else -(F_lift[0] * cp * st + F_lift[1] * sp * st
+                                           + F_lift[2] * ct)
+        self.full_map = w >= 1.0 and self.filtered and not self.transit and up is not None
         if self.full_map:                  # (on the mean flow too: a map of u_r jitters)
-            alpha = m.flight_pitch(-(F_lift[0] * cp * st + F_lift[1] * sp * st
-                                     + F_lift[2] * ct), u_w)
+            alpha = m.flight_pitch(up, u_w)
         # (below u* a held pitch makes force the other way: no angle of attack asked for)
-        elif w > 0.0 and gain > 0 and F_lift is not None:
-            alpha = -(F_lift[0] * cp * st + F_lift[1] * sp * st + F_lift[2] * ct) / gain
+        elif w > 0.0 and gain > 0 and up is not None:
+            alpha = up / gain
         theta_f = max(-c.pitch_max, min(c.pitch_max, gamma + alpha))
         self.alpha_ref = w * (theta_f - gamma)
         self.theta_ref = w * theta_f
