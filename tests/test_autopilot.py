@@ -63,6 +63,34 @@ def test_duty_cycle_tracks_P():
     assert abs(np.mean(xi) - 0.75) < 0.03
 
 
+def _held_against(ap, d0: float, n: int = 6000) -> float:
+    """A point mass driven north by what the pilot applies (its own actuator model: the
+    acceleration it tells its observer) plus a steady disturbance d0 (m/s^2): the mean position
+    over the second half of n periods, m."""
+    x, v, xs = 0.0, 0.0, []
+    for k in range(n):
+        ap.step(k * DT, readings(pos=(x, 0.0, 10.0)))
+        a = ap.a_applied[0] + d0
+        x += v * DT + 0.5 * a * DT * DT
+        v += a * DT
+        xs.append(x)
+    return float(np.mean(xs[n // 2:]))
+
+
+def test_the_gated_loop_settles_against_a_steady_disturbance_where_the_analysis_puts_it():
+    # the observer is told what the gated thruster applies: off at xi = 0, with the law and the
+    # disturbance's feed-forward -d^ alike, so the feed-forward's mean is P d0 and the law makes
+    # up the rest, P k1 l1 = -(1 - P) d0: l1 = 0.212 m at P = 0.5, d0 = -0.01 m/s^2 (the
+    # along-current offset of docs/control.md history 35). Continuous, the offset is nil.
+    d0, P = -0.01, 0.5
+    ap = pilot("probability_gain", P=P, K0=0.0, Ku=1.0, seed=3)
+    expected = (1.0 - P) * d0 / (P * ap.gains.k1)
+    assert _held_against(ap, d0) == pytest.approx(expected, rel=0.1)
+    assert abs(_held_against(pilot("backstepping"), d0)) < 0.1 * abs(expected)
+    # a do-nothing pilot drifts off with the disturbance
+    assert _held_against(pilot("probability_gain", P=0.0, K0=0.0, Ku=1.0), d0) < -1.0
+
+
 def test_a_displaced_vehicle_is_pushed_back_and_a_centred_one_is_left_alone():
     ap = pilot("backstepping")
     for k in range(40):

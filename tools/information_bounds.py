@@ -206,7 +206,7 @@ def kalman_bound(U: float, noise: float, rate: float, sigma: float, mu: float) -
             "error_rate": float(np.abs(np.linalg.eigvals(F - K @ C).real).min())}
 
 
-def _overrides(row: str) -> list[str]:
+def row_overrides(row: str) -> list[str]:
     if row == "still":
         return ["current.mean=[0.0,0.0,0.0]"]
     U, bearing = row.split(":")
@@ -221,7 +221,7 @@ def _one(task) -> dict:
         _install()
         _MODE["installed"] = True
     _MODE["variant"] = variant
-    sc = load("station_keeping", _overrides(row), seed=seed)
+    sc = load("station_keeping", row_overrides(row), seed=seed)
     fix, cur = sc["sensors"]["position"], sc["current"]
     _MODE["fix_noise"] = fix["noise"]
     _MODE["current_sigma"] = cur["sigma"][1]
@@ -243,6 +243,24 @@ def _seeds(text: str) -> list[int]:
         lo, _, hi = part.partition("-")
         out += list(range(int(lo), int(hi or lo) + 1))
     return out
+
+
+def checked_rows(ap: argparse.ArgumentParser, rows: list[str], seeds: str) -> list[int]:
+    """--rows and --seeds validated (ap.error names the option); the seeds as a list."""
+    for r in rows:
+        if r == "still":
+            continue
+        speed, _, bearing = r.partition(":")
+        try:
+            ok = bearing in BEARINGS and math.isfinite(float(speed))
+        except ValueError:
+            ok = False
+        if not ok:
+            ap.error(f"--rows: {r!r} is not 'still' or SPEED:BEARING (SPEED in m/s)")
+    try:
+        return _seeds(seeds)
+    except ValueError:
+        ap.error(f"--seeds: {seeds!r} is not a list of seeds such as 1-8,11-18")
 
 
 def main(argv=None) -> int:
@@ -268,20 +286,7 @@ def main(argv=None) -> int:
             k = kalman_bound(U, fix["noise"], fix["rate"], cur["sigma"][1], cur["mu"])
             print(f"| {U} | {k['current_sd']:.3f} | {k['c_sd']:.3f} | {k['v_sd']:.4f} |")
         return 0
-    for r in a.rows:
-        if r == "still":
-            continue
-        speed, _, bearing = r.partition(":")
-        try:
-            ok = bearing in BEARINGS and math.isfinite(float(speed))
-        except ValueError:
-            ok = False
-        if not ok:
-            ap.error(f"--rows: {r!r} is not 'still' or SPEED:BEARING (SPEED in m/s)")
-    try:
-        seeds = _seeds(a.seeds)
-    except ValueError:
-        ap.error(f"--seeds: {a.seeds!r} is not a list of seeds such as 1-8,11-18")
+    seeds = checked_rows(ap, a.rows, a.seeds)
     tasks = [(v, r, s) for r in a.rows for v in a.variants for s in seeds]
     with ProcessPoolExecutor(a.workers) as ex:
         res = list(ex.map(_one, tasks))
