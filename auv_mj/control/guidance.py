@@ -117,14 +117,14 @@ class Guidance:
         if slower: the observer's velocity is that smooth, and one that is not carries the
         hull's own sway into the crab, a yaw-sway loop (docs/control.md history 24)."""
         c, m = self.c, self.m
-        entering = not self.transit
+        was_holding = not self.transit    # (at the last step)
         self.transit = transit = v_want is not None and self.moving(v_ref)
         self.r_ref = self.beta_ref = 0.0
         if transit:
-            if entering and self.psi_base is not None:
+            if was_holding and self.psi_base is not None:
                 self.psi_base = self.psi_ref      # (from holding station: the crab carried over)
             return self._transit(F_ned, psi, theta, c_hat, u_r, dt, v_want, F_ff, v_ref, r_path)
-        if self.psi_base is None or not entering:    # (starting, or from transit)
+        if self.psi_base is None or not was_holding:    # (starting, or from transit)
             self.u_filt = u_r
         if self.psi_base is None:
             self.psi_base = psi
