@@ -13,7 +13,8 @@ nominal model (nominal.py; `controller.model.<name>` overrides the table for it 
    which, holding station, the observer is told the hull's side force as if it were thrust
    (Khalil and Praly's nominal model in the extended-state observer): d^ then holds only what
    the model leaves out; in flight (transit, or holding station on the filter's flow speed) it
-   is told the lift of the angle of attack the guidance holds, its vertical actuator;
+   is told the lift of the angle of attack the guidance holds, its vertical actuator, and
+   holding station in flight, across the hull, the lateral force the law asked of the crab;
 2. position law per axis (the paper): backstepping u = -(k1 l1^ + k2 l2^) on l1^ = p^ - p_ref,
    l2^ = v^ - v_ref, gated by the probability gain (eqs. 29-31: one Bernoulli xi for the one
    thruster; thrust exactly 0 when xi = 0 and K0 = 0), or continuous (xi = 1), or the PID
@@ -349,6 +350,7 @@ class Autopilot:
         # force (a trim error) is held (docs/control.md history 32). Holding station on the
         # current filter's flow speed only: the force inversion's reads flight in still water
         fb = list(self.alloc.mean_force(T_mean))
+        tail_y = fb[1]
         fb[1] += self._side_told
         w_f = self.guidance.w
         self._told_lift = 0.0             # (the flow estimate puts it back into d^)
@@ -360,6 +362,17 @@ class Autopilot:
             else:
                 self._told_lift = -w_f * abs(mdl.Z_uw) * u_r * u_r * sa
             fb[2] += self._told_lift
+        # ... and holding station in flight, across the hull, the lateral force the law asked of
+        # the crab (the wanted force as the guidance low-passes it for the attitude targets):
+        # with a current to crab in, the crab's lift, ungated and as slow as the heading, is the
+        # actuator there, and what it delivers otherwise goes to d^ (the extended-state
+        # observer told the input commanded, as in active disturbance rejection). Told as
+        # delivered, asked minus delivered held the hull 0.1-0.3 m off the point at 0.35 m/s
+        # (history 35, 36)
+        if w_f > 0.0 and self.guidance.flow and not self.guidance.transit:
+            fw = rot_t(R, self.guidance.F_filt)
+            fb[1] = w_f * fw[1] + (1.0 - w_f) * fb[1]
+            self._side_told = fb[1] - tail_y    # (the flow estimate puts it back into d^)
         F_thr = rot(R, fb)
         F_thr[2] -= mdl.net_buoyancy
         b = rot_t(R, F_thr)

@@ -64,6 +64,7 @@ class Guidance:
         self.gamma = 0.0                   # flight path angle through the water, rad
         self.w = 0.0
         self.transit = False               # the reference is moving (_transit)
+        self.flow = False                  # holding station, a current to crab in (step)
         self.r_ref = 0.0                   # yaw rate target (rad/s): the path's turn, in transit
         self.beta_ref = 0.0                # sideslip target (rad): the turn's, in transit
         self.F_filt = None                 # the wanted force, low-passed (step)
@@ -139,7 +140,7 @@ class Guidance:
         # crab with) along the force wanted, either way along the hull with a reversible
         # propeller: the hull turns toward where it has to push
         vn, ve = -c_hat[0], -c_hat[1]
-        aim = flow = math.hypot(vn, ve) > c.speed_floor
+        aim = flow = self.flow = math.hypot(vn, ve) > c.speed_floor
         if not aim and math.hypot(Fn, Fe) > self._F_floor:
             vn, ve, aim = Fn, Fe, True
             if m.reversible and abs(wrap_scalar(math.atan2(ve, vn) - self.psi_base)) > math.pi / 2:
