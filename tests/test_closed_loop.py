@@ -8,10 +8,16 @@ test fails for a controller that does nothing: the 0.2 m/s current carries a dri
 60 m in 300 s, the still-water wander 3-5 m (second half, seeds 3 and 13), and the moving
 reference leaves it behind at once."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from auv_mj import runner, scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+import loop_equilibrium  # noqa: E402  (an analysis tool, not a package)
 
 
 def _run(name, seed=None, overrides=()):
@@ -59,42 +65,20 @@ def test_station_keeping_in_still_water_holds_the_point(seeds):
     assert np.mean(errs) < 0.5, errs
 
 
-def _told_minus_asked(monkeypatch):
-    """Record, each control period, the acceleration the observer is told (a_t), the one the
-    law asked (a_cmd), P and k1 (tools/loop_equilibrium.py)."""
-    from auv_mj.control import autopilot
-    rec, step = [], autopilot.Autopilot.step
-
-    def recorded(self, t, readings, stamps=None, nav=None):
-        out = step(self, t, readings, stamps, nav)
-        if out is not None:
-            rec.append((t, *self.a_applied, *out.accel_cmd, out.P, self.gains.k1))
-        return out
-
-    monkeypatch.setattr(autopilot.Autopilot, "step", recorded)
-    return rec
-
-
 @pytest.mark.parametrize("seed", [5, 14])                          # seeds 1-8, held out
-def test_in_flight_the_observer_is_told_across_the_current_what_the_law_asked(seed, monkeypatch):
+def test_in_flight_the_observer_is_told_across_the_current_what_the_law_asked(seed):
     """Holding station in flight the observer is told across the hull the lateral force the law
     asked of the crab (docs/control.md history 36), so across the current the loop's
-    equilibrium l1 = mean(a_t - a_cmd) / (P k1) (history 35) is nil: at 0.5 m/s from ahead
-    0.001 m on both seeds, measured offsets -0.004 and +0.022 m. Told the tail's cross force
-    as delivered (the crab's lift left to d^) it was 0.028 and 0.047 m, measured 0.045 and
-    0.083 (0.02-0.07 on seeds 3-6 and 11-14); 0.05 m is the tool's accuracy at 0.5 m/s. A
-    vehicle left to drift leaves the point at once."""
-    rec = _told_minus_asked(monkeypatch)
-    r = _run("station_keeping", seed, ("current.mean=[0.5,0.0,0.0]",))
-    assert r.metrics["rms_position_error_second_half_m"] < 0.5, r.metrics
-    a = np.array(rec)
-    half = a[:, 0] >= a[-1, 0] / 2
-    gap = (a[half, 1:4] - a[half, 4:7]).mean(axis=0) / (a[half, 7].mean() * a[-1, 8])
-    # (the mean current along north: across it is east)
-    assert abs(gap[1]) < 0.015, gap
-    t = r.column("t")
-    across = float(np.mean((r.column("y") - r.column("y_ref"))[t >= t[-1] / 2]))
-    assert abs(across) < 0.015 + 0.05, across
+    equilibrium l1 = mean(a_t - a_cmd) / (P k1) (history 35, tools/loop_equilibrium.py) is nil:
+    at 0.5 m/s from ahead 0.001 m on both seeds, measured offsets -0.004 and +0.022 m. Told the
+    tail's cross force as delivered (the crab's lift left to d^) it was 0.028 and 0.047 m,
+    measured 0.045 and 0.083 (0.02-0.07 on seeds 3-6 and 11-14); 0.05 m is the tool's accuracy
+    at 0.5 m/s. A vehicle left to drift leaves the point at once."""
+    q = loop_equilibrium._one(("0.5:ahead", seed))
+    assert q["rms_second_half"] < 0.5, q
+    # (along the mean current, across it, vertical)
+    assert abs(q["predicted"][1]) < 0.015, q
+    assert abs(q["measured"][1]) < 0.015 + 0.05, q
 
 
 def test_depth_change_follows_the_reference_down():

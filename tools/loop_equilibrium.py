@@ -64,7 +64,8 @@ def _one(task) -> dict:
     def split(v):
         return (v[0] * e[0] + v[1] * e[1], -v[0] * e[1] + v[1] * e[0], v[2])
 
-    return {"row": row, "seed": seed, "predicted": split(predicted), "measured": split(measured)}
+    return {"row": row, "seed": seed, "predicted": split(predicted), "measured": split(measured),
+            "rms_second_half": res.metrics["rms_position_error_second_half_m"]}
 
 
 def main(argv=None) -> int:
