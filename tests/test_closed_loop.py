@@ -81,6 +81,21 @@ def test_in_flight_the_observer_is_told_across_the_current_what_the_law_asked(se
     assert abs(q["measured"][1]) < 0.015 + 0.05, q
 
 
+@pytest.mark.parametrize("seed", [7, 18])                          # seeds 1-8, held out
+def test_in_full_flight_the_observer_is_told_vertically_what_the_law_asked(seed):
+    """Holding station on the held pitch's whole map the observer is told vertically the force
+    the law asked, within what a held pitch makes there (docs/control.md history 37), so the
+    loop's vertical equilibrium is nil but for the blend's told-as-delivered share: at 0.35 m/s
+    from ahead +0.050 and +0.049 m, measured +0.054 and +0.063. Told the held pitch's lift as
+    delivered it was +0.23 and +0.285 m, measured +0.23 and +0.29 (-0.23 to +0.29 over seeds
+    1-8 and 11-18), which these bounds reject; 0.05 m is the tool's accuracy. A vehicle left
+    to drift leaves the point at once."""
+    q = loop_equilibrium._one(("0.35:ahead", seed))
+    assert q["rms_second_half"] < 0.5, q
+    assert abs(q["predicted"][2]) < 0.1, q
+    assert abs(q["measured"][2]) < 0.1 + 0.05, q
+
+
 def test_depth_change_follows_the_reference_down():
     r = _run("depth_change")
     m = r.metrics

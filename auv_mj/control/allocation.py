@@ -79,7 +79,7 @@ class TailAllocation:
         side = 1.0
         if not m.azimuthing:
             t = self._t
-            avail = t * (abs(fx) + self.scale * g.dither_force)   # 3. cross force, yaw first
+            avail = self.cross_capacity(fx)               # 3. cross force, yaw first
             fy = max(-avail, min(avail, fy))
             zmax = math.sqrt(max(0.0, avail * avail - fy * fy))
             fz = max(-zmax, min(zmax, fz))
@@ -119,6 +119,14 @@ class TailAllocation:
         T = fx * math.cos(a) * math.cos(b) + fy * math.sin(a) * math.cos(b) - fz * math.sin(b)
         lo, hi = (0.0, m.thrust_max) if side > 0 else (m.thrust_min, 0.0)
         return max(lo, min(hi, T)), a_t, b_t
+
+    def cross_capacity(self, fx: float) -> float:
+        """The largest cross force (N) the tail makes with the axial force fx (N) wanted: the
+        cone's tan(tilt_max) times that force plus the alternation's allowance (unbounded for
+        the azimuthing thruster)."""
+        if self.m.azimuthing:
+            return math.inf
+        return self._t * (abs(fx) + self.scale * self.g.dither_force)
 
     def mean_force(self, T_mean: float) -> tuple:
         """Body force (N) of a thrust T_mean along where the gimbal is."""

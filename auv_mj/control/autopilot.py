@@ -373,6 +373,17 @@ class Autopilot:
             fw = rot_t(R, self.guidance.F_filt)
             fb[1] = w_f * fw[1] + (1.0 - w_f) * fb[1]
             self._side_told = fb[1] - tail_y    # (the flow estimate puts it back into d^)
+            # ... and vertically where the held pitch makes the vertical force (its whole map),
+            # within what a held pitch can make there (NominalModel.heave_capacity at the tail's
+            # cross force): told beyond it, d^ winds (a 1 N trim error at 0.35 m/s, seeds 1-8:
+            # 0.34 -> 1.1 m). Told as delivered, the pitch's shortfall held the depth up to
+            # 0.2-0.3 m off the point (history 37)
+            if self.guidance.full_map:
+                cap = mdl.heave_capacity(self.guidance.u_w, self.config.design.pitch_max,
+                                         self.alloc.cross_capacity(X))
+                tail_z = fb[2] - self._told_lift
+                fb[2] = w_f * max(-cap, min(cap, fw[2])) + (1.0 - w_f) * fb[2]
+                self._told_lift = fb[2] - tail_z
         F_thr = rot(R, fb)
         F_thr[2] -= mdl.net_buoyancy
         b = rot_t(R, F_thr)

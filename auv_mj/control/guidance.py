@@ -63,6 +63,7 @@ class Guidance:
         self.alpha_ref = 0.0               # angle of attack wanted (flight), rad
         self.gamma = 0.0                   # flight path angle through the water, rad
         self.w = 0.0
+        self.u_w = 0.0                     # the flow speed the weight and flight pitch see, m/s
         self.transit = False               # the reference is moving (_transit)
         self.flow = False                  # holding station, a current to crab in (step)
         self.r_ref = 0.0                   # yaw rate target (rad/s): the path's turn, in transit
@@ -224,13 +225,19 @@ class Guidance:
         X = Fn * cp * ct + Fe * sp * ct - Fd * st
         Z = Fn * cp * st + Fe * sp * st + Fd * ct
         self.w = w = self.flight_weight(u_w)
+        self.u_w = u_w
         self.gamma = gamma
         alpha = 0.0
         gain = m.flight_heave_gain(U)
         # the force the flight pitch is to carry: F_lift's part along body up (-z)
         up = None if F_lift is None else -(F_lift[0] * cp * st + F_lift[1] * sp * st
                                            + F_lift[2] * ct)
-        self.full_map = w >= 1.0 and self.filtered and not self.transit and up is not None
+        # (entered in full flight, held until the hover branch takes all, w = 0: a dip of the
+        # flow below the band's top otherwise dropped the pitch target to none, the linear
+        # flight gain being negative below u*: 13-36 % of the control periods at 0.35 m/s
+        # ahead, seeds 1-8; history 37)
+        self.full_map = ((w >= 1.0 or (self.full_map and w > 0.0)) and self.filtered
+                         and not self.transit and up is not None)
         if self.full_map:                  # (on the mean flow too: a map of u_r jitters)
             alpha = m.flight_pitch(up, u_w)
         # (below u* a held pitch makes force the other way: no angle of attack asked for)
