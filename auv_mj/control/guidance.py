@@ -32,9 +32,10 @@ own lift does the rest:
   tail force is eaten by the lift of the pitch it makes, so the pitch target makes the vertical
   force instead: the angle of attack -Z / flight_heave_gain(u_r), on top of the flight path
   angle through the water (descending along the hull makes no lift); holding station on the
-  current filter's current, in full flight, the pitch whose whole steady map (lift, cross-flow
-  drag, the tail force holding it: NominalModel.flight_pitch) makes it, so that a steady load
-  (a trim error) is held up to u* too. Weight w of flight: 0 below (1 - flight_band) u_c, 1
+  current filter's current, from full flight (and held through the blend until w = 0), the
+  pitch whose whole steady map (lift, cross-flow drag, the tail force holding it:
+  NominalModel.flight_pitch) makes it, so that a steady load (a trim error) is held up to u*
+  too. Weight w of flight: 0 below (1 - flight_band) u_c, 1
   above (1 + flight_band) u_c, u_c the speed at which the flight branch at pitch_max makes as
   much vertical force as the hover branch (NominalModel.branch_speed, 0.28 m/s), on the
   current filter's flow: the larger of the flow speed low-passed as the force is (u_r carries
@@ -215,10 +216,10 @@ class Guidance:
         """(X, Z): the axial force and the hovering tail's vertical force (capped, weighted by
         1 - w), body FRD; and the pitch targets: in flight (weight w, on the flow speed u_w) the
         angle of attack whose lift at speed U carries F_lift's body-vertical part (None: none),
-        on the path angle gamma through the water: holding station on the filter's current in
-        full flight, on the held pitch's whole map (NominalModel.flight_pitch; the linear gain
-        is negative below u*, which left the steady vertical force of a trim error to nothing
-        between (1 + flight_band) u_c and u*), in transit on its linear part."""
+        on the path angle gamma through the water: holding station on the filter's current from
+        full flight down to w = 0, on the held pitch's whole map (NominalModel.flight_pitch;
+        the linear gain is negative below u*, which left the steady vertical force of a trim
+        error to nothing between (1 + flight_band) u_c and u*), in transit on its linear part."""
         c, m = self.c, self.m
         cp, sp, ct, st = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta)
         Fn, Fe, Fd = F_ned               # the tail's own forces: unfiltered
