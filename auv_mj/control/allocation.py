@@ -75,7 +75,7 @@ class TailAllocation:
 
     def _thrust_vector(self, fx: float, fy: float, fz: float, dt: float) -> tuple:
         """(thrust, gimbal yaw, gimbal pitch) for the tail force (fx, fy, fz), body FRD."""
-        m, g = self.m, self.g
+        m = self.m
         side = 1.0
         if not m.azimuthing:
             t = self._t
