@@ -420,31 +420,35 @@ def test_holding_station_the_hull_faces_into_the_current_and_crabs_toward_the_fo
     assert wrap(g.psi_ref - g.psi_base) < 0 and math.sin(g.psi_ref) > 0
 
 
-def test_the_whole_map_holds_through_the_blend_once_in_full_flight():
+def test_the_whole_map_holds_through_the_upper_blend_once_in_full_flight():
     """On the current filter the pitch target is on the held pitch's whole map from full flight
-    (w = 1) down through the blend until the hover branch takes all (w = 0), weighted by w:
-    before, a dip of the flow below the band's top dropped it to none (the linear flight gain
-    is negative below u*), on 13-36 % of the control periods at 0.35 m/s (docs/control.md
-    history 37). Entered from below, the blend keeps the linear branch (no pitch below u*)."""
+    (w = 1) down through the blend to its centre u_c (w = 1/2, below which the hover branch is
+    the stronger), weighted by w: before, a dip of the flow below the band's top dropped it to
+    none (the linear flight gain is negative below u*), on 13-36 % of the control periods at
+    0.35 m/s (docs/control.md history 37, 38). Released below u_c, and entered from below, the
+    blend keeps the linear branch (no pitch below u*)."""
     load = 1.0                                       # N up: a heavy hull
     g = Guidance(MODEL, CHOICES, GAINS)
     g.filtered = True
+    lo, hi = g._bands[True]
 
     def hold(U):
         for _ in range(400):
             g.step((0.0, 0.0, -load), 0.0, 0.0, (0, 0, 0), (-U, 0.0, 0.0), U, DT)
 
-    uc = MODEL.branch_speed(CHOICES.pitch_max)       # the band's centre: w = 1/2
+    def at(w):                                       # the flow speed of weight w
+        return lo + w * (hi - lo)
+
     hold(0.35)
     assert g.w == 1.0 and g.full_map
-    hold(uc)
-    assert 0.45 < g.w < 0.55 and g.full_map
+    hold(at(0.75))
+    assert 0.7 < g.w < 0.8 and g.full_map
     full = min(CHOICES.pitch_max, MODEL.flight_pitch(load, g.u_w))
     assert full > 0.0 and g.theta_ref == pytest.approx(g.w * full, rel=1e-9)
-    hold(0.2)
-    assert g.w == 0.0 and not g.full_map and g.theta_ref == 0.0
-    hold(uc)
-    assert 0.45 < g.w < 0.55 and not g.full_map and g.theta_ref == 0.0
+    hold(at(0.3))
+    assert 0.25 < g.w < 0.35 and not g.full_map and g.theta_ref == 0.0
+    hold(at(0.75))
+    assert 0.7 < g.w < 0.8 and not g.full_map and g.theta_ref == 0.0
 
 
 def test_in_flight_a_downward_force_pitches_the_nose_down():

@@ -350,7 +350,7 @@ class Autopilot:
         # force (a trim error) is held (docs/control.md history 32). Holding station on the
         # current filter's flow speed only: the force inversion's reads flight in still water
         fb = list(self.alloc.mean_force(T_mean))
-        tail_y = fb[1]
+        tail_y, tail_z = fb[1], fb[2]
         fb[1] += self._side_told
         w_f = self.guidance.w
         self._told_lift = 0.0             # (the flow estimate puts it back into d^)
@@ -381,7 +381,6 @@ class Autopilot:
             if self.guidance.full_map:
                 cap = mdl.heave_capacity(self.guidance.u_w, self.config.design.pitch_max,
                                          self.alloc.cross_capacity(X))
-                tail_z = fb[2] - self._told_lift
                 fb[2] = w_f * max(-cap, min(cap, fw[2])) + (1.0 - w_f) * fb[2]
                 self._told_lift = fb[2] - tail_z
         F_thr = rot(R, fb)

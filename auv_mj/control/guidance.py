@@ -32,7 +32,7 @@ own lift does the rest:
   tail force is eaten by the lift of the pitch it makes, so the pitch target makes the vertical
   force instead: the angle of attack -Z / flight_heave_gain(u_r), on top of the flight path
   angle through the water (descending along the hull makes no lift); holding station on the
-  current filter's current, from full flight (and held through the blend until w = 0), the
+  current filter's current, from full flight (and held through the blend down to w = 1/2), the
   pitch whose whole steady map (lift, cross-flow drag, the tail force holding it:
   NominalModel.flight_pitch) makes it, so that a steady load (a trim error) is held up to u*
   too. Weight w of flight: 0 below (1 - flight_band) u_c, 1
@@ -217,7 +217,7 @@ class Guidance:
         1 - w), body FRD; and the pitch targets: in flight (weight w, on the flow speed u_w) the
         angle of attack whose lift at speed U carries F_lift's body-vertical part (None: none),
         on the path angle gamma through the water: holding station on the filter's current from
-        full flight down to w = 0, on the held pitch's whole map (NominalModel.flight_pitch;
+        full flight down to w = 1/2, on the held pitch's whole map (NominalModel.flight_pitch;
         the linear gain is negative below u*, which left the steady vertical force of a trim
         error to nothing between (1 + flight_band) u_c and u*), in transit on its linear part."""
         c, m = self.c, self.m
@@ -233,11 +233,12 @@ class Guidance:
         # the force the flight pitch is to carry: F_lift's part along body up (-z)
         up = None if F_lift is None else -(F_lift[0] * cp * st + F_lift[1] * sp * st
                                            + F_lift[2] * ct)
-        # (entered in full flight, held until the hover branch takes all, w = 0: a dip of the
-        # flow below the band's top otherwise dropped the pitch target to none, the linear
-        # flight gain being negative below u*: 13-36 % of the control periods at 0.35 m/s
-        # ahead, seeds 1-8; history 37)
-        self.full_map = ((w >= 1.0 or (self.full_map and w > 0.0)) and self.filtered
+        # (entered in full flight, held down to the band's centre u_c, w = 1/2, below which
+        # the hover branch is the stronger: a dip of the flow below the band's top otherwise
+        # dropped the pitch target to none, the linear flight gain being negative below u*:
+        # 13-36 % of the control periods at 0.35 m/s ahead, seeds 1-8; held down to w = 0 it
+        # stayed on in a flow that hovers, 0.2 m/s astern; history 37, 38)
+        self.full_map = ((w >= 1.0 or (self.full_map and w > 0.5)) and self.filtered
                          and not self.transit and up is not None)
         if self.full_map:                  # (on the mean flow too: a map of u_r jitters)
             alpha = m.flight_pitch(up, u_w)
