@@ -273,8 +273,10 @@ def test_on_the_dvl_the_current_filter_reads_its_velocities_and_lets_go_off_bott
     """The realistic suite's data sheet is the DVL's: the current filter is corrected with its
     body velocity over ground turned to NED (a hull facing east moving ahead: v_E), never with
     the position (the navigation filter's, not a fix), and the guidance uses it until no
-    velocity has come for the disturbance estimate's time constant (5 s), then the force
-    inversion's again."""
+    velocity has come for the disturbance estimate's time constant (1 / (disturbance_ratio
+    omega_p), 3.8 s), then the force inversion's again."""
+    ch = DesignChoices()
+    stale = 1.0 / (ch.disturbance_ratio * ch.position_bandwidth)
     ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"), Path([[0.0, 0.0, 10.0]]),
                    np.random.default_rng(0), fixes={"velocity": (5.0, 0.003, 0.01)})
     att = (0.0, 0.0, math.pi / 2)                # facing east
@@ -303,7 +305,7 @@ def test_on_the_dvl_the_current_filter_reads_its_velocities_and_lets_go_off_bott
         ap.step(t, r, {"position": t, "depth": t, "attitude": t, "angular_rate": t,
                        "velocity": last})
         filtered.append((t - last, ap.guidance.filtered))
-    assert all(f == (dt <= 5.0) for dt, f in filtered if abs(dt - 5.0) > 1e-6), filtered
+    assert all(f == (dt <= stale) for dt, f in filtered if abs(dt - stale) > 1e-6), filtered
     assert filtered[0][1] and not filtered[-1][1]
 
 
