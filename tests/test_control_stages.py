@@ -430,7 +430,8 @@ def test_the_whole_map_holds_through_the_upper_blend_once_in_full_flight():
     load = 1.0                                       # N up: a heavy hull
     g = Guidance(MODEL, CHOICES, GAINS)
     g.filtered = True
-    lo, hi = g._bands[True]
+    uc, fb = MODEL.branch_speed(CHOICES.pitch_max), CHOICES.flight_band
+    lo, hi = (1.0 - fb) * uc, (1.0 + fb) * uc        # the filter's band, as documented
 
     def hold(U):
         for _ in range(400):
