@@ -269,6 +269,38 @@ def test_holding_station_the_guidance_lies_in_the_filtered_current_not_the_force
     assert not ap.guidance.filtered
 
 
+def test_holding_station_in_flight_the_yaw_loop_follows_the_flow_above_the_flights_onset():
+    """On the current filter, the yaw loop's factor is max(1, u_w / u_c) on the guidance's flow
+    speed of the last period (u_c where flight begins, NominalModel.branch_speed): the crab
+    carries the law's lateral force there (design.py). Hovering and in transit it is the
+    schedule's factor lambda, and the pitch loop keeps lambda throughout."""
+    uc = MODEL.branch_speed(DesignChoices().pitch_max)
+    for current, want_above in ((0.5, True), (0.1, False)):
+        ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"), Path([[0.0, 0.0, 10.0]]),
+                       np.random.default_rng(0), fixes=FIXES)
+        ap.step(0.0, readings())
+        for k in range(1, 4):
+            ap.current_filter.x[4:6] = (-current, 0.0)     # from ahead of the north-facing hull
+            u_w = ap.guidance.u_w
+            ap.step(k * DT, readings())
+        assert ap.guidance.filtered and ap.attitude.scale == 1.0
+        assert u_w >= current - 0.01
+        if want_above:
+            assert ap.attitude.yaw_scale == pytest.approx(u_w / uc, rel=1e-12)
+            assert ap.attitude.yaw_scale > 1.7
+        else:
+            assert ap.attitude.yaw_scale == 1.0
+    ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"),
+                   Path([[0.0, 0.0, 10.0], [50.0, 0.0, 10.0]], speed=1.0),
+                   np.random.default_rng(0), fixes=FIXES)
+    ap.step(0.0, readings())
+    ap.current_filter.x[4:6] = (-0.5, 0.0)
+    ap.step(DT, readings(pos=(DT, 0.0, 10.0)))
+    lam = 1.0 / MODEL.crossover_speed                      # the schedule at the path's 1 m/s
+    assert not ap.guidance.filtered
+    assert ap.attitude.yaw_scale == ap.attitude.scale == pytest.approx(lam, rel=1e-12)
+
+
 def test_on_the_dvl_the_current_filter_reads_its_velocities_and_lets_go_off_bottom_lock():
     """The realistic suite's data sheet is the DVL's: the current filter is corrected with its
     body velocity over ground turned to NED (a hull facing east moving ahead: v_E), never with

@@ -49,6 +49,22 @@ def test_station_keeping_holds_the_point_in_the_current(name, seed, overrides):
         assert abs(m["duty_cycle"] - ctrl["P"]) < 0.02
 
 
+def test_station_keeping_at_0_35_m_s_meets_the_target_on_a_mean_of_four_seeds():
+    """0.35 m/s from ahead, between the blend and u*, on the first two seeds of each set
+    (1, 2 of the campaigns; 11, 12 held out): the issue's 0.25 m, on the campaigns' metric
+    (rms after settling; over the second half for a run that never settles), as a mean since
+    the row is chaotic per seed. Before the yaw loop followed the flow in flight
+    (docs/control.md history 39) 0.257 m (0.313, 0.204, 0.287, 0.222); with it 0.222. Left to
+    drift the hull is carried 105 m."""
+    errs = []
+    for seed in (1, 2, 11, 12):
+        m = _run("station_keeping", seed, ("current.mean=[0.35,0.0,0.0]",)).metrics
+        assert m["diverged"] is None
+        errs.append(m["rms_position_error_m"] if m["settled"]
+                    else m["rms_position_error_second_half_m"])
+    assert np.mean(errs) < 0.25, errs
+
+
 @pytest.mark.parametrize("seeds", [(1, 2, 3, 4), (11, 12, 13, 14)])  # shipped, held out
 def test_station_keeping_in_still_water_holds_the_point(seeds):
     """The hull lay in a phantom current along itself until history 26 (second half 1.42 and

@@ -311,6 +311,25 @@ def test_pitch_integral_removes_the_offset_of_a_moment_delivered_in_part():
     assert att.pitch_integral == pytest.approx(held * (1.0 - wi * dt) ** n, rel=1e-9)
 
 
+@pytest.mark.parametrize("u, yaw_scale", [(0.0, 1.0), (0.35, 1.25), (0.5, 1.79)])
+def test_yaw_loop_on_its_own_factor_has_the_designed_poles_and_leaves_the_pitch(u, yaw_scale):
+    """The nominal yaw axis I psi'' = |N_uv| u^2 psi + N on the probed PD: its poles at
+    yaw_scale omega_a with damping zeta, the Munk stiffness compensated; the pitch moment is
+    the schedule's alone (yaw_scale does not reach it)."""
+    att = AttitudeControl(MODEL, CHOICES, GAINS)
+    M_before = att.step(0.0, -0.1, 0.0, 0.05, 0.02, 0.0, u)[1]
+    att.yaw_scale = yaw_scale
+    I, k = MODEL.I_yaw, -abs(MODEL.N_uv) * u * u
+    N0 = att.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u)[0]
+    kp = (att.step(1e-4, 0.0, 0.0, 0.0, 0.0, 0.0, u)[0] - N0) / 1e-4
+    kd = -(att.step(0.0, 0.0, 0.0, 0.0, 0.0, 1e-4, u)[0] - N0) / 1e-4
+    wa, zeta = yaw_scale * CHOICES.attitude_ratio * CHOICES.position_bandwidth, \
+        CHOICES.attitude_damping
+    assert math.sqrt((kp + k) / I) == pytest.approx(wa, rel=1e-6)
+    assert kd / (2 * I * wa) == pytest.approx(zeta, rel=1e-6)
+    assert att.step(0.0, -0.1, 0.0, 0.05, 0.02, 0.0, u)[1] == M_before
+
+
 def test_yaw_loop_turns_toward_the_target_and_damps_the_rate():
     att = AttitudeControl(MODEL, CHOICES, GAINS)
     assert att.step(0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2)[0] > 0       # target to starboard

@@ -17,7 +17,9 @@ its own pole otherwise. The autopilot uses it holding station on the current fil
 speed; in transit and on the force inversion's flow speed it keeps the PD pair (w None), where
 the integral measured worse (docs/control.md history 27).
 
-Roll is left to the righting moment (CG below CB).
+The yaw loop has its own factor on the schedule's (yaw_scale): holding station in flight the
+crab is the position law's lateral actuator, and the yaw loop speeds up with the flow above the
+flight's onset, as the crab a given force needs shrinks (design.py). Roll is left to the righting moment (CG below CB).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ class AttitudeControl:
     def __init__(self, model: NominalModel, choices: DesignChoices, gains: Gains):
         self.m, self.c, self.g = model, choices, gains
         self.scale = 1.0                  # the bandwidth schedule's factor (design.py)
+        self.yaw_scale = 1.0              # the yaw loop's (the schedule's, or the crab's)
         self.pitch_integral = 0.0         # rad s
 
     def step(self, psi_ref: float, theta_ref: float, psi: float, theta: float, q: float,
@@ -47,15 +50,16 @@ class AttitudeControl:
         integrates over (0: none)."""
         if alpha_ref is None:
             alpha_ref = theta_ref
-        m, g, s = self.m, self.g, self.scale
+        m, g, s, sy = self.m, self.g, self.scale, self.yaw_scale
         uu = u * u
-        wa = s * g.attitude_omega
+        wa = sy * g.attitude_omega
         k_yaw = -abs(m.N_uv) * uu
         # (on the rate error: a target turning at r_ref, tracked on -kd r, lags by kd r_ref / kp,
         # 14 deg in the tightest turn at 1 m/s; the steady turn's moments fed forward: its yaw
         # damping N_ur u r and the Munk moment N_uv u^2 beta of its sideslip)
-        N = (m.I_yaw * wa * wa - k_yaw) * wrap_scalar(psi_ref - psi) - s * g.yaw_kd * (r - r_ref) \
+        N = (m.I_yaw * wa * wa - k_yaw) * wrap_scalar(psi_ref - psi) - sy * g.yaw_kd * (r - r_ref) \
             - m.N_ur * u * r_ref - m.N_uv * uu * beta_ref
+        wa = s * g.attitude_omega
         k_pitch = m.righting - abs(m.M_uw) * uu
         if w is None:                     # the PD pair alone
             self.pitch_integral = 0.0

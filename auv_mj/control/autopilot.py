@@ -284,6 +284,11 @@ class Autopilot:
         # u_r is too noisy to schedule on; holding station lambda = 1)
         self.scale = lam = bandwidth_scale(math.hypot(*v_ref), mdl.crossover_speed)
         obs.scale = self.guidance.scale = self.attitude.scale = self.alloc.scale = lam
+        # ... but holding station on the filter, in flight the yaw loop carries the law's
+        # lateral force through the crab, which shrinks as 1/u^2: its factor u_w / u_c above
+        # the flight's onset (design.py; u_w the guidance's, of the last period)
+        self.attitude.yaw_scale = (bandwidth_scale(self.guidance.u_w, g.branch_speed)
+                                   if filtered else lam)
         # 2. position law
         # (plain-float lists written out: per control period, comprehensions cost microseconds)
         l1 = [p_hat[0] - p_ref[0], p_hat[1] - p_ref[1], p_hat[2] - p_ref[2]]

@@ -27,6 +27,14 @@ Bandwidth schedule: the bandwidths above hold up to the crossover flow speed u*
 forces; above it that authority grows as u^2 while a loop at bandwidth omega demands
 accelerations ~ omega^2, so every bandwidth (the paper's high gain H with it) scales by
 `bandwidth_scale(u) = max(1, u / u*)`: the demand stays the same fraction of the authority.
+Holding station in flight the crab carries the law's lateral force (the hull's lift across
+it, |Y_uv| u^2 per rad), so the yaw loop is inside the position loop there. For a given
+lateral force the crab, and the yaw moment I w_a^2 beta the loop asks to move it, go as
+w_a^2 / u^2: the yaw loop's bandwidth scales by `bandwidth_scale(u_w, u_c)` (u_w the
+guidance's flow speed on the current filter, u_c = NominalModel.branch_speed(pitch_max) where
+flight begins), which keeps that moment at its value at the flight's onset. The pitch loop
+and the law stay at lambda (docs/control.md history 38-39: faster, the pitch loop lost the
+heavy trim and the law cost thrust energy).
 Acceleration limit per axis: what the tail makes across the hull at full thrust,
 T_max sin(tilt_max) / (m - Y_vdot).
 Tilt-cone alternation (allocation.py): swing time 2 tilt_max / slew_rate, impulse per side
@@ -121,6 +129,7 @@ class Gains:
     pitch_ki: float           # N m/(rad s): holding station, with the integral's pole
     pitch_omega_i: float      # rad/s: the integral's pole (the disturbance pole)
     crossover_speed: float    # m/s
+    branch_speed: float       # m/s: u_c, flight's onset holding station (the yaw schedule's)
     hover_heave_max: float    # N
     dither_speed: float       # m/s
     swing_time: float         # s: the tilt across the cone, 2 tilt_max / slew_rate
@@ -182,6 +191,7 @@ def derive(model: NominalModel, choices: DesignChoices, Cf: float, Cg: float,
         pitch_kd=2 * choices.attitude_damping * ip * wa, pitch_ki=ip * wa * wa * wd,
         pitch_omega_i=wd,
         crossover_speed=model.crossover_speed,
+        branch_speed=model.branch_speed(choices.pitch_max),
         hover_heave_max=model.righting * math.sin(choices.pitch_max) / model.lever,
         dither_speed=choices.dither_speed, swing_time=swing,
         dither_impulse=model.m_axis[0] * choices.dither_speed,

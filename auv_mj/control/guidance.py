@@ -79,7 +79,7 @@ class Guidance:
         # flow speed from the current filter; on the force inversion's, which reads high, at
         # the linear crossover u* (docs/control.md history 26: u_c measured worse there)
         fb = choices.flight_band
-        u_c, u_star = model.branch_speed(choices.pitch_max), model.crossover_speed
+        u_c, u_star = gains.branch_speed, gains.crossover_speed
         self._bands = {True: ((1.0 - fb) * u_c, (1.0 + fb) * u_c),
                        False: ((1.0 - fb) * u_star, (1.0 + fb) * u_star)}
         self.filtered = False              # c^ and u_r are the current filter's (autopilot)
