@@ -19,7 +19,9 @@ the integral measured worse (docs/control.md history 27).
 
 The yaw loop has its own factor on the schedule's (yaw_scale): holding station in flight the
 crab is the position law's lateral actuator, and the yaw loop speeds up with the flow above the
-flight's onset, as the crab a given force needs shrinks (design.py). Roll is left to the righting moment (CG below CB).
+flight's onset, as the crab a given force needs shrinks (design.py).
+
+Roll is left to the righting moment (CG below CB).
 """
 
 from __future__ import annotations
