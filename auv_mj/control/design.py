@@ -33,8 +33,8 @@ lateral force the crab, and the yaw moment I w_a^2 beta the loop asks to move it
 w_a^2 / u^2: the yaw loop's bandwidth scales by `bandwidth_scale(u_w, u_c)` (u_w the
 guidance's flow speed on the current filter, u_c = NominalModel.branch_speed(pitch_max) where
 flight begins), which keeps that moment at its value at the flight's onset. The pitch loop
-and the law stay at lambda (docs/control.md history 38-39: faster, the pitch loop lost the
-heavy trim and the law cost thrust energy).
+and the law stay at lambda (docs/control.md history 38-39: faster, the pitch loop measured
+worse on the heavy trim, the law cost thrust energy).
 Acceleration limit per axis: what the tail makes across the hull at full thrust,
 T_max sin(tilt_max) / (m - Y_vdot).
 Tilt-cone alternation (allocation.py): swing time 2 tilt_max / slew_rate, impulse per side
