@@ -299,6 +299,14 @@ def test_holding_station_in_flight_the_yaw_loop_follows_the_flow_above_the_fligh
     lam = 1.0 / MODEL.crossover_speed                      # the schedule at the path's 1 m/s
     assert not ap.guidance.filtered
     assert ap.attitude.yaw_scale == ap.attitude.scale == pytest.approx(lam, rel=1e-12)
+    # the first period on the filter after one off it (a path's end, the DVL back) does not
+    # take the last period's flow speed, which was the force inversion's
+    ap = Autopilot(MODEL, AutopilotConfig(kind="backstepping"), Path([[0.0, 0.0, 10.0]]),
+                   np.random.default_rng(0), fixes=FIXES)
+    ap.step(0.0, readings())
+    ap.guidance.filtered, ap.guidance.u_w = False, 1.0
+    ap.step(DT, readings())
+    assert ap.guidance.filtered and ap.attitude.yaw_scale == 1.0
 
 
 def test_on_the_dvl_the_current_filter_reads_its_velocities_and_lets_go_off_bottom_lock():

@@ -36,7 +36,7 @@ from .nominal import NominalModel
 class AttitudeControl:
     def __init__(self, model: NominalModel, choices: DesignChoices, gains: Gains):
         self.m, self.c, self.g = model, choices, gains
-        self.scale = 1.0                  # the bandwidth schedule's factor (design.py)
+        self.scale = 1.0                  # the bandwidth schedule's factor: the pitch loop's
         self.yaw_scale = 1.0              # the yaw loop's (the schedule's, or the crab's)
         self.pitch_integral = 0.0         # rad s
 

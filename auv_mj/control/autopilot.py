@@ -269,6 +269,7 @@ class Autopilot:
         # were thrust (its d^ then holds only what the model leaves out), faded out across the
         # flight band: in flight, told, the loop departed (history 25)
         cf_live = cf is not None and (self._dvl is None or t - self._cf_seen <= self._cf_stale)
+        held = self.guidance.filtered          # (the last period's: whose flow speed u_w is)
         self.guidance.filtered = filtered = cf_live and not moving
         self._side_told = 0.0
         if filtered:
@@ -286,9 +287,10 @@ class Autopilot:
         obs.scale = self.guidance.scale = self.attitude.scale = self.alloc.scale = lam
         # ... but holding station on the filter, in flight the yaw loop carries the law's
         # lateral force through the crab, which shrinks as 1/u^2: its factor u_w / u_c above
-        # the flight's onset (design.py; u_w the guidance's, of the last period)
+        # the flight's onset (design.py; u_w the guidance's of the last period, so only if
+        # that one was on the filter too: else u_w is the force inversion's, which reads high)
         self.attitude.yaw_scale = (bandwidth_scale(self.guidance.u_w, g.branch_speed)
-                                   if filtered else lam)
+                                   if filtered and held else lam)
         # 2. position law
         # (plain-float lists written out: per control period, comprehensions cost microseconds)
         l1 = [p_hat[0] - p_ref[0], p_hat[1] - p_ref[1], p_hat[2] - p_ref[2]]
