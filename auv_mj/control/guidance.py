@@ -132,6 +132,8 @@ class Guidance:
         if self.psi_base is None:
             self.psi_base = psi
             self.F_filt = list(F_ned)
+        # (on the schedule's factor, not the flight yaw factor: measured no better on it,
+        # docs/control.md history 39)
         wa = self.scale * (min(self.g.attitude_omega, -self.g.observer_poles[0])
                            if measured_velocity else self.g.attitude_omega)
         ka = dt * wa / (1.0 + dt * wa)
