@@ -54,12 +54,12 @@ class AttitudeControl:
             alpha_ref = theta_ref
         m, g, s, sy = self.m, self.g, self.scale, self.yaw_scale
         uu = u * u
-        wa = sy * g.attitude_omega
+        wy = sy * g.attitude_omega
         k_yaw = -abs(m.N_uv) * uu
         # (on the rate error: a target turning at r_ref, tracked on -kd r, lags by kd r_ref / kp,
         # 14 deg in the tightest turn at 1 m/s; the steady turn's moments fed forward: its yaw
         # damping N_ur u r and the Munk moment N_uv u^2 beta of its sideslip)
-        N = (m.I_yaw * wa * wa - k_yaw) * wrap_scalar(psi_ref - psi) - sy * g.yaw_kd * (r - r_ref) \
+        N = (m.I_yaw * wy * wy - k_yaw) * wrap_scalar(psi_ref - psi) - sy * g.yaw_kd * (r - r_ref) \
             - m.N_ur * u * r_ref - m.N_uv * uu * beta_ref
         wa = s * g.attitude_omega
         k_pitch = m.righting - abs(m.M_uw) * uu
