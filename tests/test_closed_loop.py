@@ -18,6 +18,7 @@ from auv_mj import runner, scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
 import loop_equilibrium  # noqa: E402  (an analysis tool, not a package)
+from control_campaigns import current, station_error  # noqa: E402  (the tables' row and metric)
 
 
 def _run(name, seed=None, overrides=()):
@@ -58,10 +59,9 @@ def test_station_keeping_at_0_35_m_s_meets_the_target_on_a_mean_of_four_seeds():
     drift the hull is carried 105 m."""
     errs = []
     for seed in (1, 2, 11, 12):
-        m = _run("station_keeping", seed, ("current.mean=[0.35,0.0,0.0]",)).metrics
+        m = _run("station_keeping", seed, (current(0.35, "ahead"),)).metrics
         assert m["diverged"] is None
-        errs.append(m["rms_position_error_m"] if m["settled"]
-                    else m["rms_position_error_second_half_m"])
+        errs.append(station_error(m))
     assert np.mean(errs) < 0.25, errs
 
 
