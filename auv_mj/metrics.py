@@ -18,6 +18,20 @@ def settling_time(t: np.ndarray, err: np.ndarray, band: float) -> float | None:
     return None if last == len(t) - 1 else float(t[last + 1])
 
 
+def station_error(m: dict) -> float | None:
+    """A station-keeping run's error (m), as the result tables report it: the rms after settling
+    for a run settled by half-time, otherwise the rms over the second half. Never a window shorter
+    than half the run: "after settling" alone is the rms after the last excursion past the band,
+    which for a run settling at 299 s of 300 is one second's. From the other fields of a
+    metrics.json, so older ones give it too."""
+    if m.get("rms_position_error_second_half_m") is None:
+        return None
+    ts = m.get("settling_time_s")
+    if m.get("settled") and ts is not None and ts <= m["sim_time_s"] / 2:
+        return m["rms_position_error_m"]
+    return m["rms_position_error_second_half_m"]
+
+
 def cross_track(pos: np.ndarray, points) -> np.ndarray:
     """Distance (m) of each position (N, 3) from the reference polyline `points` (K >= 2, 3)."""
     pts = np.asarray(points, float)
@@ -40,14 +54,16 @@ def run_metrics(log, sc, *, thrust_impulse, thrust_energy, on_time, saturation_f
     if stats is not None:
         duration = max(sim_time if stepped_time is None else stepped_time, 1e-12)
         # (a run this long keeps every n-th row: the cross-track error is not accumulated)
-        return {"rms_cross_track_error_m": None, "max_cross_track_error_m": None,
-                **stats.as_dict(complete),
-                "thrust_impulse_Ns": float(thrust_impulse), "thrust_energy": float(thrust_energy),
-                "thruster_on_time_s": float(on_time), "duty_cycle": min(1.0, float(on_time / duration)),
-                "mean_P": stats.mean_P, "saturation_fraction": float(saturation_fraction),
-                "peak_thrust_N": stats.peak_thrust, "sim_time_s": float(sim_time),
-                "wall_time_s": float(wall_time),
-                "realtime_factor": float(sim_time / wall_time) if wall_time > 0 else None}
+        out = {"rms_cross_track_error_m": None, "max_cross_track_error_m": None,
+               **stats.as_dict(complete), "rms_station_error_m": None,
+               "thrust_impulse_Ns": float(thrust_impulse), "thrust_energy": float(thrust_energy),
+               "thruster_on_time_s": float(on_time), "duty_cycle": min(1.0, float(on_time / duration)),
+               "mean_P": stats.mean_P, "saturation_fraction": float(saturation_fraction),
+               "peak_thrust_N": stats.peak_thrust, "sim_time_s": float(sim_time),
+               "wall_time_s": float(wall_time),
+               "realtime_factor": float(sim_time / wall_time) if wall_time > 0 else None}
+        out["rms_station_error_m"] = station_error(out)
+        return out
     t = log[:, COL["t"]]
     pos = log[:, [COL["x"], COL["y"], COL["z"]]]
     ref = log[:, [COL["x_ref"], COL["y_ref"], COL["z_ref"]]]
@@ -65,7 +81,7 @@ def run_metrics(log, sc, *, thrust_impulse, thrust_energy, on_time, saturation_f
         # error is a station keeping one: rms_position_error_m)
         moving = t <= Path(points, sc["reference"]["speed"]).duration
         xte = cross_track(pos[moving], points) if moving.any() else None
-    return {
+    out = {
         # distance from the reference's polyline while it moves (None for a set-point)
         "rms_cross_track_error_m": float(math.sqrt(np.mean(xte ** 2))) if xte is not None else None,
         "max_cross_track_error_m": float(xte.max()) if xte is not None else None,
@@ -77,6 +93,8 @@ def run_metrics(log, sc, *, thrust_impulse, thrust_energy, on_time, saturation_f
         # the band-based settling time can come late; the second half is the plain complement
         "rms_position_error_second_half_m": (float(math.sqrt(np.mean(err[t >= t[-1] / 2] ** 2)))
                                              if len(t) else None),
+        # (filled in below from the fields above: station_error)
+        "rms_station_error_m": None,
         "thrust_impulse_Ns": float(thrust_impulse),
         "thrust_energy": float(thrust_energy),
         "thruster_on_time_s": float(on_time),
@@ -88,6 +106,8 @@ def run_metrics(log, sc, *, thrust_impulse, thrust_energy, on_time, saturation_f
         "wall_time_s": float(wall_time),
         "realtime_factor": float(sim_time / wall_time) if wall_time > 0 else None,
     }
+    out["rms_station_error_m"] = station_error(out)
+    return out
 
 
 class ErrorStats:

@@ -53,10 +53,10 @@ def test_station_keeping_holds_the_point_in_the_current(name, seed, overrides):
 def test_station_keeping_at_0_35_m_s_meets_the_target_on_a_mean_of_four_seeds():
     """0.35 m/s from ahead, between the blend and u*, on the first two seeds of each set
     (1, 2 of the campaigns; 11, 12 held out): the issue's 0.25 m, on the campaigns' metric
-    (rms after settling; over the second half for a run that never settles), as a mean since
-    the row is chaotic per seed. Before the yaw loop followed the flow in flight
-    (docs/control.md history 39) 0.257 m (0.313, 0.204, 0.287, 0.222); with it 0.222. Left to
-    drift the hull is carried 105 m."""
+    (rms after settling for a run settled by half-time, over the second half otherwise), as a
+    mean since the row is chaotic per seed. Before the yaw loop followed the flow in flight
+    (docs/control.md history 39) 0.268 m (0.355, 0.204, 0.290, 0.222); with it 0.222 (every
+    seed settled by half-time). Left to drift the hull is carried 105 m."""
     errs = []
     for seed in (1, 2, 11, 12):
         m = _run("station_keeping", seed, (current(0.35, "ahead"),)).metrics

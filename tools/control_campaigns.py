@@ -74,9 +74,10 @@ def configs(suite: str = "ideal") -> list[tuple[str, list[str], list[str]]]:
 
 
 def station_error(m: dict) -> float:
-    """A station-keeping run's error: the rms after settling, or over the second half of a run
-    that never settles (m)."""
-    return m["rms_position_error_m"] if m["settled"] else m["rms_position_error_second_half_m"]
+    """A station-keeping run's error (m): the rms after settling for a run settled by half-time,
+    over the second half otherwise (auv_mj.metrics.station_error; from older metrics.json too)."""
+    from auv_mj.metrics import station_error as error
+    return error(m)
 
 
 def settled_within(m: dict, t: float = 120.0) -> bool:
@@ -94,7 +95,7 @@ def _interval(e) -> str:
 
 def collect(out_dir: Path, rows) -> tuple[list, list]:
     """The table's rows from the campaigns under out_dir: (rows, paired differences)."""
-    from auv_mj.campaign import describe
+    from auv_mj.campaign import describe, paired
     table, out = [], []
     keys = ("rms_position_error_m", "rms_cross_track_error_m", "thrust_energy", "duty_cycle")
     for name, scen, over in rows:
@@ -102,19 +103,22 @@ def collect(out_dir: Path, rows) -> tuple[list, list]:
         if not f.exists():
             continue
         s = json.loads(f.read_text())
+        errors = {}
         for sc in scen:
             per = s["per_scenario"][sc]
             # the campaign's own seeds only (another campaign's in the same directory would mix)
             runs = [out_dir / slug(name) / sc / f"seed_{k}" / "metrics.json" for k in s["seeds"]]
             # (and its completed runs, as the summary's statistics: a diverged run is counted
             # apart, in the campaign's failures)
-            ms = [m for m in (json.loads(r.read_text()) for r in runs if r.exists())
-                  if not m.get("diverged")]
+            found = {k: json.loads(r.read_text()) for k, r in zip(s["seeds"], runs) if r.exists()}
+            found = {k: m for k, m in found.items() if not m.get("diverged")}
+            ms = list(found.values())
             path = ms and ms[0].get("rms_cross_track_error_m") is not None
             if path:                       # a path: judged by the cross-track error (issue 9)
                 rms = [m["rms_cross_track_error_m"] for m in ms]
             else:
                 rms = [station_error(m) for m in ms]
+            errors[sc] = dict(zip(found, rms))
             row = {"row": name, "scenario": sc, "overrides": over, "n": len(ms),
                    "settled": sum(settled_within(m) for m in ms),
                    "settled_any": sum(bool(m["settled"]) for m in ms),
@@ -130,7 +134,9 @@ def collect(out_dir: Path, rows) -> tuple[list, list]:
                 row["error"] = (d["mean"], d["ci95"])
             table.append(row)
         if "paired" in s and s["paired"]:
-            out.append((name, s["paired"]))
+            # (the table's error paired by seed too: older campaigns' summaries lack it)
+            a, b = scen[0], scen[1]
+            out.append((name, s["paired"], {"a": a, "b": b, "error": paired(errors[a], errors[b])}))
     return table, out
 
 
@@ -165,7 +171,8 @@ def main(argv=None) -> int:
         held = {(r["row"], r["scenario"]): r for r in collect(a.held_out, rows)[0]}
         if not held:
             print(f"warning: no campaign rows under {a.held_out}", file=sys.stderr)
-    head = ("| configuration | scenario | rms error after settling [m], mean [95 % CI] | worst seed [m] | "
+    head = ("| configuration | scenario | rms error from settling or half-time [m], mean [95 % CI] | "
+            "worst seed [m] | "
             "settled within 120 s | thrust energy [N^2 s] | duty |")
     rule = "|---|---|---|---|---|---|---|"
     if held:

@@ -44,8 +44,9 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-# (a path's cross-track error where there is one: a set-point's mean is None and not shown)
-HEADLINE = ("rms_position_error_m", "rms_cross_track_error_m", "thrust_energy", "duty_cycle")
+# (a set-point's error from settling or half-time, metrics.station_error; a path's cross-track
+# error where there is one: a mean of None is not shown)
+HEADLINE = ("rms_station_error_m", "rms_cross_track_error_m", "thrust_energy", "duty_cycle")
 
 
 def run(args) -> int:

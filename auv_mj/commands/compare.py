@@ -8,9 +8,9 @@ from pathlib import Path
 from ..errors import BadInput
 
 ROWS = ("status", "settled", "settling_time_s", "rms_position_error_m", "max_position_error_m",
-        "rms_position_error_second_half_m", "rms_cross_track_error_m", "max_cross_track_error_m",
-        "thrust_impulse_Ns", "thrust_energy", "thruster_on_time_s", "duty_cycle", "mean_P",
-        "saturation_fraction", "peak_thrust_N", "realtime_factor")
+        "rms_position_error_second_half_m", "rms_station_error_m", "rms_cross_track_error_m",
+        "max_cross_track_error_m", "thrust_impulse_Ns", "thrust_energy", "thruster_on_time_s",
+        "duty_cycle", "mean_P",        "saturation_fraction", "peak_thrust_N", "realtime_factor")
 
 
 def add_parser(sub) -> None:

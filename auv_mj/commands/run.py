@@ -63,16 +63,19 @@ def run(args) -> int:
 
 
 def _error(m: dict, sc: dict) -> str:
-    """The run's error in words: a path's cross-track error, or the rms after settling, or, for
-    a run that never settled, over the run and its second half."""
+    """The run's error in words: a path's cross-track error, or the rms after settling (and over
+    the second half, the tables' error, for a run settled after half-time), or, for a run that
+    never settled, over the run and its second half."""
     if len(sc["reference"]["points"]) > 1 and sc["reference"]["speed"] > 0:
         if m.get("rms_cross_track_error_m") is None:
             return "cross-track error not kept (see metrics.json)"
         return (f"cross-track error {_fmt(m['rms_cross_track_error_m'])} m rms while the reference "
                 f"moves (max {_fmt(m['max_cross_track_error_m'])} m)")
     if m["settled"]:
+        late = ("" if m["rms_station_error_m"] == m["rms_position_error_m"] else
+                f" (after half-time: {_fmt(m['rms_position_error_second_half_m'])} m over its second half)")
         return (f"rms error {_fmt(m['rms_position_error_m'])} m after settling at "
-                f"{_fmt(m['settling_time_s'])} s")
+                f"{_fmt(m['settling_time_s'])} s" + late)
     return (f"not settled (within {sc['output']['settle_band']:g} m): rms error "
             f"{_fmt(m['rms_position_error_m'])} m over the run, "
             f"{_fmt(m['rms_position_error_second_half_m'])} m over its second half")
