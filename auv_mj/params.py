@@ -32,6 +32,9 @@ _POSITIVE = ("m", "L", "D", "Ixx", "Iyy", "Izz", "rho", "thrust_tau", "fin_max",
 # variant (gimbal yaw turns continuously, pitch +-90 deg: thrust in any direction).
 THRUSTERS = ("tilt_cone", "azimuthing")
 _NON_NEGATIVE = ("g",)
+# The diagonal damping derivatives, quadratic and linear: drag opposes the motion (SNAME signs:
+# none positive), or the hull gains energy from the water it moves through.
+_DISSIPATIVE = ("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr", "X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")
 # Added-mass pairs that must be equal for M_A to be symmetric (potential flow guarantees it).
 _SYMMETRIC_PAIRS = (("Y_rdot", "N_vdot"), ("Z_qdot", "M_wdot"))
 
@@ -106,6 +109,10 @@ def check(p: Mapping[str, float]) -> None:
     for name in _NON_NEGATIVE:
         if p[name] < 0:
             raise ValueError(f"vehicle parameter {name!r} must not be negative, got {p[name]!r}")
+    for name in _DISSIPATIVE:
+        if p[name] > 0:
+            raise ValueError(f"vehicle parameter {name!r} must not be positive (damping opposes the "
+                             f"motion), got {p[name]!r}")
     for a, b in _SYMMETRIC_PAIRS:
         if p[a] != p[b]:
             raise ValueError(f"vehicle parameters {a!r} and {b!r} must be equal (M_A symmetric), "

@@ -146,6 +146,8 @@ def test_controller_model_overrides_reach_the_controller_only():
     ("vehicle.params.tilt_max=0.0", "vehicle.params"),
     ("vehicle.params.tilt_max=1.7", "vehicle.params"),
     ("controller.model.tilt_max=2.0", "controller.model"),
+    ("controller.model.Y_vv=131.0", "controller.model"),         # drag with the sign flipped
+    ("vehicle.params.X_uu=1.62", "vehicle.params"),
     ("vehicle.thruster=gimbal", "vehicle.thruster"),
     ("vehicle.damping=wet", "vehicle.damping"),
     ("controller.design.position_bandwidth=0", "controller.design.position_bandwidth"),

@@ -117,6 +117,9 @@ def test_a_broken_variant_file_is_named_with_its_entry(text, needle, tmp_path, m
     ({"m": float("nan")}, "m"),
     ({"X_uu": "big"}, "X_uu"),
     ({"m": 0.5}, "m"),                            # lighter than the appendages
+    ({"X_uu": 1.62}, "X_uu"),                     # drag feeding the motion (sign flipped)
+    ({"N_rr": 9.4}, "N_rr"),
+    ({"Y_v": 1.0}, "Y_v"),                        # linear damping alike
 ])
 def test_bad_parameters_raise_value_error_naming_them(override, name):
     with pytest.raises(ValueError, match=repr(name)):
