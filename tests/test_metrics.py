@@ -74,3 +74,30 @@ def test_station_error_reads_older_metrics_files():
     assert station_error({**old, "settling_time_s": 150.0}) == 0.49
     assert station_error({**old, "settled": False, "settling_time_s": None}) == 0.25
     assert station_error({**old, "rms_position_error_second_half_m": None}) is None
+
+
+def test_settling_odds_counts_completed_set_point_runs_per_band(tmp_path):
+    import json
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    import settling_odds
+    base = {"rms_cross_track_error_m": None, "diverged": None}
+    runs = {1: (0.10, True, 30.0), 2: (0.12, True, 150.0), 3: (0.35, False, None),
+            4: (0.10, True, 10.0)}
+    for k, (e, settled, ts) in runs.items():
+        d = tmp_path / "row" / "station_keeping" / f"seed_{k}"
+        d.mkdir(parents=True)
+        m = {**base, "rms_position_error_second_half_m": e, "settled": settled, "settling_time_s": ts}
+        if k == 4:
+            m["diverged"] = "speed above 3 m/s"              # not counted
+        (d / "metrics.json").write_text(json.dumps(m))
+    path = tmp_path / "row" / "waypoints" / "seed_1"           # a path: not counted
+    path.mkdir(parents=True)
+    (path / "metrics.json").write_text(json.dumps({**base, "rms_cross_track_error_m": 0.2,
+                                                   "rms_position_error_second_half_m": 0.1,
+                                                   "settled": True, "settling_time_s": 5.0}))
+    rs = settling_odds.runs([tmp_path])
+    assert sorted(rs) == [(0.10, True), (0.12, False), (0.35, False)]
+    lines = settling_odds.table(rs)
+    assert "| 0.00-0.15 | 2 | 0.50 |" in lines and "| 0.30-0.40 | 1 | 0.00 |" in lines
