@@ -13,7 +13,6 @@ from pathlib import Path
 
 from .control.autopilot import AutopilotConfig
 from .control.design import DesignChoices
-from .control.nominal import NominalModel
 from .hydro.current import KINDS as CURRENT_KINDS
 from .params import DAMPING, THRUSTERS, defaults, load_params
 from .paths import SCENARIOS_DIR
@@ -200,9 +199,9 @@ def resolve(raw: dict, file=None, overrides: list[str] = ()) -> dict:
         sc["name"] = Path(file).stem if file else "scenario"
     _check_parameter_names(sc, file, overrides)
     checked_vehicle(sc, file, overrides)
+    from .runner import nominal_model
     try:                                     # the controller's own model, as the plant's
-        NominalModel.from_params(load_params(sc["controller"]["model"], sc["vehicle"]["thruster"],
-                                             sc["vehicle"]["damping"]), sc["vehicle"]["thruster"])
+        nominal_model(sc)
     except ValueError as exc:
         raise ConfigError(_source(file, overrides, *(f"controller.model.{k}" for k in sc["controller"]["model"]))[0],
                           "controller.model", str(exc)) from None
