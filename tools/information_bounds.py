@@ -5,7 +5,7 @@ plant's truth in place of its estimates, on the campaign's station-keeping rows 
 
 * estimate      as shipped;
 * true_current  the current c^ and the flow speed along the hull u_r from the plant's current
-                (FlowEstimate still runs; its output is replaced);
+                (FlowEstimate and the current filter still run; their current is replaced);
 * true_state    the position and velocity the law acts on from the plant (the observer still
                 runs and gives the disturbance d^);
 * true_both     both;
@@ -29,8 +29,8 @@ plant's truth in place of its estimates, on the campaign's station-keeping rows 
 Since history 25 the shipped autopilot has the current filter and tells its observer the side
 force itself; the told_force variants switch it off and measure the loop of history 22 and 23.
 A row that a variant does not improve is not bounded by that estimate. Each run is the
-campaign's (`auv-mj campaign` metric: rms after settling, or over the second half of a run that
-never settles). docs/control.md, history 20 and 22, has the tables and what they show.
+campaign's (the tables' error: rms after settling for a run settled by half-time, over the
+second half otherwise). docs/control.md, history 20 and 22, has the tables and what they show.
 
     python tools/information_bounds.py --seeds 1-8,11-18 --rows still 0.2:ahead --json out.json
     python tools/information_bounds.py --kalman
@@ -132,6 +132,17 @@ def _install() -> None:
         X, Y, Z = mean_force(self, T_mean)
         return X, Y + _MODE["told"], Z
 
+    filter_current = estimation.CurrentFilter.current
+
+    def current_of_filter(self):
+        # (holding station the guidance takes its current from the current filter since
+        # history 25: the true current replaces that one too, or the variant changes nothing)
+        if _MODE["variant"] in ("true_current", "true_both") and _MODE["phys"] is not None:
+            c = _MODE["phys"].current.now
+            return float(c[0]), float(c[1])
+        return filter_current.fget(self)
+
+    estimation.CurrentFilter.current = property(current_of_filter)
     runner.Simulation.__init__ = sim_init
     runner.Simulation.controller_inputs = controller_inputs
     estimation.FlowEstimate.update = flow_update
