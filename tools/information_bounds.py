@@ -6,6 +6,11 @@ plant's truth in place of its estimates, on the campaign's station-keeping rows 
 * estimate      as shipped;
 * true_current  the current c^ and the flow speed along the hull u_r from the plant's current
                 (FlowEstimate and the current filter still run; their current is replaced);
+* kalman_current  the current filter's current replaced by the plant's plus an error of the
+                size the best estimate from the fixes would have (`kalman_bound`): a
+                Gauss-Markov error per NED axis of its sd and correlation rate, seeded by the
+                run's seed, independent of the loop (pessimistic there: a filter's errors are
+                not);
 * true_state    the position and velocity the law acts on from the plant (the observer still
                 runs and gives the disturbance d^);
 * true_both     both;
@@ -47,7 +52,7 @@ from concurrent.futures import ProcessPoolExecutor
 # the campaign table's bearings, current overrides and error (tools/control_campaigns.py)
 from control_campaigns import BEARINGS, SPEEDS, current, settled_within, station_error
 
-VARIANTS = ("estimate", "true_current", "true_state", "true_both", "told_force",
+VARIANTS = ("estimate", "true_current", "kalman_current", "true_state", "true_both", "told_force",
             "told_force_true_current", "told_force_kalman_current", "told_force_filter")
 _MODE = {"variant": "estimate", "phys": None, "told": 0.0}
 
@@ -137,9 +142,16 @@ def _install() -> None:
     def current_of_filter(self):
         # (holding station the guidance takes its current from the current filter since
         # history 25: the true current replaces that one too, or the variant changes nothing)
-        if _MODE["variant"] in ("true_current", "true_both") and _MODE["phys"] is not None:
+        variant = _MODE["variant"]
+        if variant in ("true_current", "true_both", "kalman_current") and _MODE["phys"] is not None:
             c = _MODE["phys"].current.now
-            return float(c[0]), float(c[1])
+            e = (0.0, 0.0)
+            if variant == "kalman_current":       # (read once per control period)
+                k, rng, e = _MODE["kalman"], _MODE["rng"], _MODE["err"]
+                g = math.exp(-k["error_rate"] * _MODE["period"])
+                for i in (0, 1):
+                    e[i] = g * e[i] + k["c_sd"] * math.sqrt(1.0 - g * g) * float(rng.standard_normal())
+            return float(c[0]) + e[0], float(c[1]) + e[1]
         return filter_current.fget(self)
 
     estimation.CurrentFilter.current = property(current_of_filter)
@@ -237,7 +249,8 @@ def _one(task) -> dict:
     _MODE["fix_noise"] = fix["noise"]
     _MODE["current_sigma"] = cur["sigma"][1]
     _MODE["filter"] = None
-    if variant == "told_force_kalman_current":
+    _MODE["period"] = 1.0 / sc["controller"]["rate"]
+    if variant in ("told_force_kalman_current", "kalman_current"):
         import numpy as np
         U = math.hypot(*cur["mean"][:2])
         # (still water has no flow to lift in: the bound at 0.05 m/s stands for it)
