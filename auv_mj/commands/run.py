@@ -73,7 +73,8 @@ def _error(m: dict, sc: dict) -> str:
                 f"moves (max {_fmt(m['max_cross_track_error_m'])} m)")
     if m["settled"]:
         late = ("" if m["rms_station_error_m"] == m["rms_position_error_m"] else
-                f" (after half-time: {_fmt(m['rms_position_error_second_half_m'])} m over its second half)")
+                f" (settled after half-time; {_fmt(m['rms_position_error_second_half_m'])} m "
+                "over its second half)")
         return (f"rms error {_fmt(m['rms_position_error_m'])} m after settling at "
                 f"{_fmt(m['settling_time_s'])} s" + late)
     return (f"not settled (within {sc['output']['settle_band']:g} m): rms error "
