@@ -31,7 +31,8 @@ def _rms(x: np.ndarray) -> float:
 
 
 def _trace(t_last_excursion: float) -> np.ndarray:
-    """0.2 m everywhere but at 0.45 m for the last ten seconds before one excursion to 0.6 m."""
+    """0.2 m everywhere but one excursion to 0.6 m at t_last_excursion, then 0.45 m (inside the
+    0.5 m band) for ten seconds."""
     t = np.arange(int(round(T / DT)) + 1) * DT
     err = np.full(len(t), 0.2)
     err[(t > t_last_excursion) & (t <= t_last_excursion + 10.0)] = 0.45
@@ -101,3 +102,11 @@ def test_settling_odds_counts_completed_set_point_runs_per_band(tmp_path):
     assert sorted(rs) == [(0.10, True), (0.12, False), (0.35, False)]
     lines = settling_odds.table(rs)
     assert "| 0.00-0.15 | 2 | 0.50 |" in lines and "| 0.30-0.40 | 1 | 0.00 |" in lines
+
+
+def test_the_run_message_gives_a_late_settlers_second_half():
+    from auv_mj.commands.run import _error
+    sc = {"output": {"settle_band": 0.5}, "reference": {"points": [[0.0, 0.0, 0.0]], "speed": 0.0}}
+    late, early = _error(_metrics(_trace(289.0)), sc), _error(_metrics(_trace(100.0)), sc)
+    assert "settled after half-time" in late and "over its second half" in late
+    assert "half-time" not in early and "after settling at 100" in early

@@ -73,7 +73,7 @@ def configs(suite: str = "ideal") -> list[tuple[str, list[str], list[str]]]:
     return rows
 
 
-def station_error(m: dict) -> float:
+def station_error(m: dict) -> float | None:
     """A station-keeping run's error (m): the rms after settling for a run settled by half-time,
     over the second half otherwise (auv_mj.metrics.station_error; from older metrics.json too)."""
     from auv_mj.metrics import station_error as error
@@ -127,15 +127,15 @@ def collect(out_dir: Path, rows) -> tuple[list, list]:
                 v = per["metrics"].get(k)
                 if v and v.get("mean") is not None:
                     row[k] = (v["mean"], v["ci95"])
-            # the error column: the same per-seed value as the worst seed (after settling, or the
-            # second half of a run that never settles; a path's cross-track error)
+            # the error column: the same per-seed value as the worst seed (after settling for a run
+            # settled by half-time, else the second half; a path's cross-track error)
             d = describe(rms)
             if d["mean"] is not None:
                 row["error"] = (d["mean"], d["ci95"])
             table.append(row)
         if "paired" in s and s["paired"]:
             # (the table's error paired by seed too: older campaigns' summaries lack it)
-            a, b = scen[0], scen[1]
+            a, b = s["paired"][0]["a"], s["paired"][0]["b"]
             out.append((name, s["paired"], {"a": a, "b": b, "error": paired(errors[a], errors[b])}))
     return table, out
 

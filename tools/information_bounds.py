@@ -72,6 +72,10 @@ def _install() -> None:
         _MODE["phys"] = self.phys
         _MODE["told"] = 0.0
         _MODE["err"] = [0.0, 0.0]
+        if _MODE["variant"] in ("told_force_kalman_current", "kalman_current"):
+            # (from the error's stationary spread, not from none)
+            sd, rng = _MODE["kalman"]["c_sd"], _MODE["rng"]
+            _MODE["err"] = [sd * float(rng.standard_normal()), sd * float(rng.standard_normal())]
 
     def controller_inputs(self):
         readings, stamps, nav = inputs(self)

@@ -1,11 +1,11 @@
 """How often a station-keeping run settles within 120 s, against its error: the issue's "every run
 settled within 120 s" read as a bound on the rms (docs/control.md history 40).
 
-    python tools/settling_odds.py CAMPAIGN_DIR [CAMPAIGN_DIR ...]
+    python tools/settling_odds.py OUT [OUT ...]
 
-Reads every `*/*/seed_*/metrics.json` under the campaign directories (as
-tools/control_campaigns.py writes them), keeps the completed set-point runs (no path, no
-divergence) and prints, per band of the second-half rms, the runs in it and the fraction settled
+OUT: a directory of campaigns as `tools/control_campaigns.py --out OUT` writes it (one campaign
+per row, OUT/ROW/summary.json). Reads each campaign's own seeds (its summary's; every seed_*
+folder if it has none), keeps the completed set-point runs (no path, no divergence) and prints, per band of the second-half rms, the runs in it and the fraction settled
 (inside 0.5 m from then on) by 120 s. The second half, not the table's error, since that one
 depends on the settling time itself.
 """
@@ -22,15 +22,24 @@ BANDS = (0.0, 0.15, 0.18, 0.20, 0.22, 0.25, 0.30, 0.40, float("inf"))
 
 def runs(dirs) -> list[tuple[float, bool]]:
     out = []
+    files = []
     for d in dirs:
-        for f in sorted(Path(d).glob("*/*/seed_*/metrics.json")):
-            m = json.loads(f.read_text())
-            if m.get("diverged") or m.get("rms_cross_track_error_m") is not None:
-                continue
-            if m.get("rms_position_error_second_half_m") is None:
-                continue
-            settled = bool(m["settled"]) and m["settling_time_s"] <= 120.0
-            out.append((m["rms_position_error_second_half_m"], settled))
+        for row in sorted(p for p in Path(d).iterdir() if p.is_dir()):
+            summary = row / "summary.json"
+            seeds = json.loads(summary.read_text()).get("seeds") if summary.is_file() else None
+            for sc in sorted(p for p in row.iterdir() if p.is_dir()):
+                if seeds is None:
+                    files += sorted(sc.glob("seed_*/metrics.json"))
+                else:
+                    files += [f for f in (sc / f"seed_{k}" / "metrics.json" for k in seeds) if f.is_file()]
+    for f in files:
+        m = json.loads(f.read_text())
+        if m.get("diverged") or m.get("rms_cross_track_error_m") is not None:
+            continue
+        if m.get("rms_position_error_second_half_m") is None:
+            continue
+        settled = bool(m["settled"]) and m["settling_time_s"] <= 120.0
+        out.append((m["rms_position_error_second_half_m"], settled))
     return out
 
 

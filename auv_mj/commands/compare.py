@@ -10,7 +10,7 @@ from ..errors import BadInput
 ROWS = ("status", "settled", "settling_time_s", "rms_position_error_m", "max_position_error_m",
         "rms_position_error_second_half_m", "rms_station_error_m", "rms_cross_track_error_m",
         "max_cross_track_error_m", "thrust_impulse_Ns", "thrust_energy", "thruster_on_time_s",
-        "duty_cycle", "mean_P",        "saturation_fraction", "peak_thrust_N", "realtime_factor")
+        "duty_cycle", "mean_P", "saturation_fraction", "peak_thrust_N", "realtime_factor")
 
 
 def add_parser(sub) -> None:
@@ -35,6 +35,12 @@ def table(runs: list[Path]) -> str:
         metrics = {**metrics, "status": status(metrics)}
         if metrics["status"] != "ok":        # (older runs said "settled" of a diverged run)
             metrics["settled"] = False
+        if "rms_station_error_m" not in metrics:   # (an older run's: from its other fields)
+            from ..metrics import station_error
+            try:
+                metrics["rms_station_error_m"] = station_error(metrics)
+            except (KeyError, TypeError):
+                pass
         label = d.name
         if sfile.is_file():
             import tomllib
