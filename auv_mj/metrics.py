@@ -18,6 +18,12 @@ def settling_time(t: np.ndarray, err: np.ndarray, band: float) -> float | None:
     return None if last == len(t) - 1 else float(t[last + 1])
 
 
+def settled_by_half_time(m: dict) -> bool:
+    """Whether a run's metrics (metrics.json) say it settled by half the run."""
+    ts = m.get("settling_time_s")
+    return bool(m.get("settled")) and ts is not None and ts <= m["sim_time_s"] / 2
+
+
 def station_error(m: dict) -> float | None:
     """A station-keeping run's error (m), as the result tables report it: the rms after settling
     for a run settled by half-time, otherwise the rms over the second half. Never a window shorter
@@ -26,8 +32,7 @@ def station_error(m: dict) -> float | None:
     metrics.json, so older ones give it too."""
     if m.get("rms_position_error_second_half_m") is None:
         return None
-    ts = m.get("settling_time_s")
-    if m.get("settled") and ts is not None and ts <= m["sim_time_s"] / 2:
+    if settled_by_half_time(m):
         return m["rms_position_error_m"]
     return m["rms_position_error_second_half_m"]
 

@@ -117,9 +117,10 @@ def fix_specs(sc: dict) -> dict | None:
     return {k: (sen[k]["rate"], sen[k]["noise"]) for k in ("position", "depth")}
 
 
-def make_autopilot(sc: dict, reference, rng) -> Autopilot:
-    return Autopilot(nominal_model(sc), autopilot_config(sc["controller"]), reference, rng,
-                     fix_specs(sc))
+def make_autopilot(sc: dict, reference, rng, model: NominalModel | None = None) -> Autopilot:
+    """model: the controller's own model if already built (nominal_model(sc))."""
+    return Autopilot(nominal_model(sc) if model is None else model,
+                     autopilot_config(sc["controller"]), reference, rng, fix_specs(sc))
 
 
 class Simulation:

@@ -201,7 +201,7 @@ def resolve(raw: dict, file=None, overrides: list[str] = ()) -> dict:
     checked_vehicle(sc, file, overrides)
     from .runner import nominal_model
     try:                                     # the controller's own model, as the plant's
-        nominal_model(sc)
+        model = nominal_model(sc)
     except ValueError as exc:
         raise ConfigError(_source(file, overrides, *(f"controller.model.{k}" for k in sc["controller"]["model"]))[0],
                           "controller.model", str(exc)) from None
@@ -212,7 +212,8 @@ def resolve(raw: dict, file=None, overrides: list[str] = ()) -> dict:
         from .reference import Path as ReferencePath
         from .runner import make_autopilot
         try:
-            make_autopilot(sc, ReferencePath(sc["reference"]["points"]), np.random.default_rng(0))
+            make_autopilot(sc, ReferencePath(sc["reference"]["points"]), np.random.default_rng(0),
+                           model)
         except (ValueError, ArithmeticError) as exc:     # (overflow: gains beyond the float range)
             where = next((f"--set {o}" for o in reversed(list(overrides))
                           if o.split("=", 1)[0].strip().startswith("controller.")), file)

@@ -5,8 +5,9 @@ settled within 120 s" read as a bound on the rms (docs/control.md history 40).
 
 OUT: a directory of campaigns as `tools/control_campaigns.py --out OUT` writes it (one campaign
 per row, OUT/ROW/summary.json). Reads each campaign's own seeds (its summary's; every seed_*
-folder if it has none), keeps the completed set-point runs (no path, no divergence) and prints, per band of the second-half rms, the runs in it and the fraction settled
-(inside 0.5 m from then on) by 120 s. The second half, not the table's error, since that one
+folder if it has none), keeps the completed set-point runs (no path, no divergence) and
+prints, per band of the second-half rms, the runs in it and the fraction settled (inside
+0.5 m from then on) by 120 s (`control_campaigns.settled_within`). The second half, not the table's error, since that one
 depends on the settling time itself.
 """
 
@@ -16,6 +17,8 @@ import argparse
 import json
 import sys
 from pathlib import Path
+
+from control_campaigns import settled_within  # (a sibling tool: the tables' "settled within 120 s")
 
 BANDS = (0.0, 0.15, 0.18, 0.20, 0.22, 0.25, 0.30, 0.40, float("inf"))
 
@@ -38,8 +41,7 @@ def runs(dirs) -> list[tuple[float, bool]]:
             continue
         if m.get("rms_position_error_second_half_m") is None:
             continue
-        settled = bool(m["settled"]) and m["settling_time_s"] <= 120.0
-        out.append((m["rms_position_error_second_half_m"], settled))
+        out.append((m["rms_position_error_second_half_m"], settled_within(m)))
     return out
 
 

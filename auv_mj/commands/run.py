@@ -72,7 +72,8 @@ def _error(m: dict, sc: dict) -> str:
         return (f"cross-track error {_fmt(m['rms_cross_track_error_m'])} m rms while the reference "
                 f"moves (max {_fmt(m['max_cross_track_error_m'])} m)")
     if m["settled"]:
-        late = ("" if m["settling_time_s"] <= m["sim_time_s"] / 2 else
+        from ..metrics import settled_by_half_time
+        late = ("" if settled_by_half_time(m) else
                 f" (settled after half-time; {_fmt(m['rms_position_error_second_half_m'])} m "
                 "over its second half)")
         return (f"rms error {_fmt(m['rms_position_error_m'])} m after settling at "
